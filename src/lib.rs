@@ -1,0 +1,8 @@
+//! quakespec: earthquake response spectra for many ground-motion records at once.
+//!
+//! The stages, as data flows: [`record`] (files -> validated `Record` in SI units) ->
+//! [`grid`] (periods x damping ratios) -> [`response`] (peak oscillator responses, on a
+//! backend) -> [`spectra`] (SD, SV, SA, PSV, PSA) -> [`output`] (files).
+
+pub mod record;
+pub mod units;

@@ -1,0 +1,11 @@
+//! Reader for this format: to be written (see record/mod.rs for the contract).
+use std::path::Path;
+use super::{ReadError, ReadOptions, Record};
+
+pub fn sniff(_text: &str) -> bool {
+    false
+}
+
+pub fn read(path: &Path, _text: &str, _opts: &ReadOptions) -> Result<Vec<Record>, ReadError> {
+    Err(ReadError::new(path, None, "reader not written yet"))
+}
