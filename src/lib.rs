@@ -4,5 +4,8 @@
 //! [`grid`] (periods x damping ratios) -> [`response`] (peak oscillator responses, on a
 //! backend) -> [`spectra`] (SD, SV, SA, PSV, PSA) -> [`output`] (files).
 
+pub mod grid;
 pub mod record;
+pub mod response;
+pub mod spectra;
 pub mod units;

@@ -131,7 +131,10 @@ impl Record {
             return Err(ReadError::new(
                 &self.source,
                 None,
-                format!("time step dt = {} s: it must be a positive number", self.dt_s),
+                format!(
+                    "time step dt = {} s: it must be a positive number",
+                    self.dt_s
+                ),
             ));
         }
         if self.accel_mps2.len() < 2 {
@@ -148,7 +151,11 @@ impl Record {
             return Err(ReadError::new(
                 &self.source,
                 None,
-                format!("sample {} is {}: values must be finite", i + 1, self.accel_mps2[i]),
+                format!(
+                    "sample {} is {}: values must be finite",
+                    i + 1,
+                    self.accel_mps2[i]
+                ),
             ));
         }
         Ok(())
@@ -229,7 +236,9 @@ pub fn sniff(text: &str) -> Option<Format> {
 pub fn read_file(path: &Path, opts: &ReadOptions) -> FileOutcome {
     let bytes = match std::fs::read(path) {
         Ok(b) => b,
-        Err(e) => return FileOutcome::Failed(ReadError::new(path, None, format!("cannot read: {e}"))),
+        Err(e) => {
+            return FileOutcome::Failed(ReadError::new(path, None, format!("cannot read: {e}")));
+        }
     };
     if bytes.iter().all(|b| b.is_ascii_whitespace()) {
         return FileOutcome::Failed(ReadError::new(path, None, "file is empty"));
@@ -343,7 +352,9 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), ReadError> {
 /// record and not worth a "skipped" line.
 fn is_known_non_record(p: &Path) -> bool {
     matches!(
-        p.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).as_deref(),
+        p.extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+            .as_deref(),
         Some("md") | Some("json") | Some("gz") | Some("zip")
     )
 }

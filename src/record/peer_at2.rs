@@ -1,6 +1,6 @@
 //! Reader for this format: to be written (see record/mod.rs for the contract).
-use std::path::Path;
 use super::{ReadError, ReadOptions, Record};
+use std::path::Path;
 
 pub fn sniff(_text: &str) -> bool {
     false

@@ -1,0 +1,303 @@
+//! The fast CPU backend: the exact recurrence over many oscillators at once.
+//!
+//! Work is split into (record, block of [`LANES`] oscillators) tasks that rayon spreads
+//! over the threads. Inside a task the time loop advances all lanes of the block per
+//! sample: the lanes are independent, laid out as structure of arrays, so the compiler
+//! turns the lane loop into SIMD (AVX-512/AVX2 where the CPU has them, chosen at run
+//! time). The arithmetic per lane is the reference's, operation for operation and in the
+//! same order, and no FMA contraction happens in Rust, so results equal the reference's.
+
+use rayon::prelude::*;
+
+use super::coefficients;
+use super::newmark;
+use super::{
+    Backend, Method, Peaks, RecordPeaks, ResponseError, ResponseOptions, excitation, rigid_peaks,
+};
+use crate::grid::OscillatorGrid;
+use crate::record::Record;
+
+/// Oscillators advanced together in the inner loop: 16 f64 = two AVX-512 or four AVX2
+/// registers per quantity; measured faster than 8 (more independent chains hide latency).
+pub const LANES: usize = 16;
+
+/// One block of oscillators' coefficients, structure of arrays.
+#[derive(Clone)]
+struct Block {
+    a11: [f64; LANES],
+    a12: [f64; LANES],
+    a21: [f64; LANES],
+    a22: [f64; LANES],
+    b0u: [f64; LANES],
+    b0v: [f64; LANES],
+    b1u: [f64; LANES],
+    b1v: [f64; LANES],
+    two_xi_omega: [f64; LANES],
+    omega2: [f64; LANES],
+    /// Grid indices of the lanes; `None` for padding lanes.
+    index: [Option<usize>; LANES],
+}
+
+impl Block {
+    fn empty() -> Self {
+        Block {
+            a11: [0.0; LANES],
+            a12: [0.0; LANES],
+            a21: [0.0; LANES],
+            a22: [0.0; LANES],
+            b0u: [0.0; LANES],
+            b0v: [0.0; LANES],
+            b1u: [0.0; LANES],
+            b1v: [0.0; LANES],
+            two_xi_omega: [0.0; LANES],
+            omega2: [0.0; LANES],
+            index: [None; LANES],
+        }
+    }
+}
+
+/// Blocks for every oscillator of the grid with T > 0, at step `dt_s`.
+fn blocks(grid: &OscillatorGrid, dt_s: f64) -> Vec<Block> {
+    let dynamic: Vec<usize> = (0..grid.len())
+        .filter(|&i| grid.oscillator(i).period_s > 0.0)
+        .collect();
+    dynamic
+        .chunks(LANES)
+        .map(|chunk| {
+            let mut b = Block::empty();
+            for (l, &i) in chunk.iter().enumerate() {
+                let c = coefficients::exact(grid.oscillator(i), dt_s);
+                let a = c.a();
+                b.a11[l] = a[0][0];
+                b.a12[l] = a[0][1];
+                b.a21[l] = a[1][0];
+                b.a22[l] = a[1][1];
+                b.b0u[l] = c.b0[0];
+                b.b0v[l] = c.b0[1];
+                b.b1u[l] = c.b1[0];
+                b.b1v[l] = c.b1[1];
+                b.two_xi_omega[l] = c.two_xi_omega;
+                b.omega2[l] = c.omega2;
+                b.index[l] = Some(i);
+            }
+            b
+        })
+        .collect()
+}
+
+#[inline(always)]
+fn max_abs(m: f64, x: f64) -> f64 {
+    let a = x.abs();
+    // A select, not f64::max: max's NaN rules block vectorization; values here are finite.
+    if a > m { a } else { m }
+}
+
+/// The time loop over one block. Returns the lanes' (sd, sv, sa).
+#[inline(always)]
+fn run_block_generic(b: &Block, accel: &[f64]) -> [[f64; LANES]; 3] {
+    let mut u = [0.0_f64; LANES];
+    let mut v = [0.0_f64; LANES];
+    let mut sd = [0.0_f64; LANES];
+    let mut sv = [0.0_f64; LANES];
+    let mut sa = [0.0_f64; LANES];
+    for w in accel.windows(2) {
+        let (ak, ak1) = (w[0], w[1]);
+        for l in 0..LANES {
+            let u_next = b.a11[l] * u[l] + b.a12[l] * v[l] + b.b0u[l] * ak + b.b1u[l] * ak1;
+            let v_next = b.a21[l] * u[l] + b.a22[l] * v[l] + b.b0v[l] * ak + b.b1v[l] * ak1;
+            u[l] = u_next;
+            v[l] = v_next;
+            let at = -(b.two_xi_omega[l] * v_next + b.omega2[l] * u_next);
+            sd[l] = max_abs(sd[l], u_next);
+            sv[l] = max_abs(sv[l], v_next);
+            sa[l] = max_abs(sa[l], at);
+        }
+    }
+    [sd, sv, sa]
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn run_block_avx512(b: &Block, accel: &[f64]) -> [[f64; LANES]; 3] {
+    run_block_generic(b, accel)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn run_block_avx2(b: &Block, accel: &[f64]) -> [[f64; LANES]; 3] {
+    run_block_generic(b, accel)
+}
+
+/// The instruction set the block loop runs with on this CPU.
+pub fn simd_level() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            return "avx512";
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return "avx2";
+        }
+    }
+    "baseline"
+}
+
+fn run_block(b: &Block, accel: &[f64]) -> [[f64; LANES]; 3] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F (checked just above).
+            return unsafe { run_block_avx512(b, accel) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { run_block_avx2(b, accel) };
+        }
+    }
+    run_block_generic(b, accel)
+}
+
+/// The fast CPU backend.
+#[derive(Debug, Clone, Default)]
+pub struct CpuBackend;
+
+impl CpuBackend {
+    /// Exact-method peaks for a batch: rayon over all (record, block) pairs, so a batch of
+    /// one long record still uses every thread.
+    fn exact_batch(
+        &self,
+        records: &[Record],
+        grid: &OscillatorGrid,
+        tail_s: f64,
+    ) -> Vec<RecordPeaks> {
+        let prepared: Vec<(std::borrow::Cow<'_, [f64]>, Vec<Block>)> = records
+            .par_iter()
+            .map(|r| (excitation(r, tail_s), blocks(grid, r.dt_s)))
+            .collect();
+        let tasks: Vec<(usize, usize)> = prepared
+            .iter()
+            .enumerate()
+            .flat_map(|(ri, (_, bs))| (0..bs.len()).map(move |bi| (ri, bi)))
+            .collect();
+        let results: Vec<(usize, usize, [[f64; LANES]; 3])> = tasks
+            .par_iter()
+            .map(|&(ri, bi)| {
+                let (accel, bs) = &prepared[ri];
+                (ri, bi, run_block(&bs[bi], accel))
+            })
+            .collect();
+        let mut out: Vec<RecordPeaks> = prepared
+            .iter()
+            .map(|(accel, _)| {
+                // Rigid oscillators (T = 0) first; the blocks fill the rest.
+                let rigid = rigid_peaks(accel);
+                (0..grid.len())
+                    .map(|i| {
+                        if grid.oscillator(i).period_s == 0.0 {
+                            rigid
+                        } else {
+                            Peaks::default()
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        for (ri, bi, [sd, sv, sa]) in results {
+            let b = &prepared[ri].1[bi];
+            for l in 0..LANES {
+                if let Some(i) = b.index[l] {
+                    out[ri][i] = Peaks {
+                        sd_m: sd[l],
+                        sv_mps: sv[l],
+                        sa_mps2: sa[l],
+                    };
+                }
+            }
+        }
+        out
+    }
+}
+
+impl Backend for CpuBackend {
+    fn describe(&self) -> String {
+        format!(
+            "cpu (f64, {} threads, {}, {} oscillators per block)",
+            rayon::current_num_threads(),
+            simd_level(),
+            LANES
+        )
+    }
+
+    fn compute(
+        &self,
+        records: &[Record],
+        grid: &OscillatorGrid,
+        opts: &ResponseOptions,
+    ) -> Result<Vec<Result<RecordPeaks, ResponseError>>, ResponseError> {
+        match opts.method {
+            Method::Exact => Ok(self
+                .exact_batch(records, grid, opts.tail_s)
+                .into_iter()
+                .map(Ok)
+                .collect()),
+            Method::NewmarkAverage | Method::NewmarkLinear => Ok(records
+                .par_iter()
+                .map(|r| newmark::record_peaks(r, grid, opts))
+                .collect()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::record::{Format, RecordMeta};
+    use crate::response::reference;
+
+    fn synthetic(n: usize, dt: f64, seed: u64) -> Record {
+        // A deterministic, broadband test signal (sum of incommensurate sines with an
+        // envelope), m/s².
+        let accel = (0..n)
+            .map(|k| {
+                let t = k as f64 * dt;
+                let env = (t / 2.0).min(1.0) * (-(t / 10.0)).exp();
+                env * (1.3 * (7.1 * t + seed as f64).sin()
+                    + 0.7 * (23.3 * t).sin()
+                    + 0.4 * (61.0 * t + 0.3).sin())
+            })
+            .collect();
+        Record {
+            id: format!("syn{seed}"),
+            source: "synthetic".into(),
+            format: Format::Text1,
+            component: None,
+            dt_s: dt,
+            accel_mps2: accel,
+            meta: RecordMeta::default(),
+        }
+    }
+
+    /// Padding lanes, the rigid oscillator and a grid not a multiple of LANES: every
+    /// oscillator equals the reference's bit for bit (same operations in the same order).
+    #[test]
+    fn fast_equals_reference_on_synthetic_records() {
+        let grid = OscillatorGrid::new(
+            vec![0.0, 0.01, 0.05, 0.1, 0.3, 1.0, 2.5, 7.0, 20.0],
+            vec![0.0, 0.05, 0.3],
+        )
+        .unwrap();
+        let recs = vec![synthetic(3000, 0.005, 1), synthetic(1200, 0.02, 2)];
+        let opts = ResponseOptions {
+            tail_s: 1.0,
+            ..Default::default()
+        };
+        let fast = CpuBackend.compute(&recs, &grid, &opts).unwrap();
+        for (r, f) in recs.iter().zip(fast) {
+            let f = f.unwrap();
+            let slow = reference::record_peaks(r, &grid, &opts);
+            for (i, (a, b)) in f.iter().zip(&slow).enumerate() {
+                assert_eq!(a, b, "record {} oscillator {:?}", r.id, grid.oscillator(i));
+            }
+        }
+    }
+}

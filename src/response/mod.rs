@@ -1,0 +1,165 @@
+//! Peak oscillator responses: the integrators and the backends that run them.
+//!
+//! - [`coefficients`]: the exact recurrence's coefficients, one place for every backend.
+//! - [`reference`]: slow, serial, obviously correct f64 (the root of trust).
+//! - [`cpu`]: the fast CPU backend (rayon across records and oscillators, many oscillators
+//!   per inner loop so the compiler vectorizes across them).
+//! - [`newmark`]: the textbook's Newmark methods, sub-stepped.
+
+pub mod coefficients;
+pub mod cpu;
+pub mod newmark;
+pub mod reference;
+
+use std::fmt;
+use std::str::FromStr;
+
+use crate::grid::OscillatorGrid;
+use crate::record::Record;
+
+/// Peaks of one oscillator over the record (and the tail, if asked for).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Peaks {
+    /// max |u|, relative displacement, m.
+    pub sd_m: f64,
+    /// max |u'|, relative velocity, m/s.
+    pub sv_mps: f64,
+    /// max |u'' + a_g|, absolute acceleration, m/s².
+    pub sa_mps2: f64,
+}
+
+/// Integration method (`--method`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// Exact piecewise-linear recurrence (Nigam & Jennings 1969).
+    #[default]
+    Exact,
+    /// Newmark average acceleration (γ = 1/2, β = 1/4), unconditionally stable.
+    NewmarkAverage,
+    /// Newmark linear acceleration (γ = 1/2, β = 1/6), stable for h/T < √3/π ≈ 0.551.
+    NewmarkLinear,
+}
+
+impl Method {
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Exact => "exact",
+            Method::NewmarkAverage => "newmark-average",
+            Method::NewmarkLinear => "newmark-linear",
+        }
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Method {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "exact" => Ok(Method::Exact),
+            "newmark-average" => Ok(Method::NewmarkAverage),
+            "newmark-linear" => Ok(Method::NewmarkLinear),
+            other => Err(format!(
+                "unknown method '{other}': use exact, newmark-average or newmark-linear"
+            )),
+        }
+    }
+}
+
+/// Sub-steps per record step for the Newmark methods (`--substeps`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Substeps {
+    /// [`newmark::auto_substeps`]: h ≤ T/50.
+    #[default]
+    Auto,
+    Fixed(u32),
+}
+
+/// How to integrate: everything that changes results besides the grid.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ResponseOptions {
+    pub method: Method,
+    /// Free-vibration tail (zero input) appended after the record, s. 0: none (PEER's
+    /// convention: peaks over the record length only).
+    pub tail_s: f64,
+    pub substeps: Substeps,
+}
+
+/// Errors a backend can raise for a whole batch or one record.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ResponseError {
+    #[error("{0}")]
+    Unsupported(String),
+    #[error("{0}")]
+    Unstable(String),
+    #[error("GPU: {0}")]
+    Gpu(String),
+}
+
+/// Peaks of every oscillator of the grid for one record, in grid order
+/// ([`OscillatorGrid::oscillator`]).
+pub type RecordPeaks = Vec<Peaks>;
+
+/// A way to compute peaks for a batch of records.
+pub trait Backend: Send + Sync {
+    /// Short name with details, for the summary line (e.g. "cpu (rayon, 2 threads, avx512)").
+    fn describe(&self) -> String;
+
+    /// Peaks for every record of the batch, in order; one `Result` per record so one bad
+    /// record (an unstable Newmark step, say) does not sink the batch.
+    fn compute(
+        &self,
+        records: &[Record],
+        grid: &OscillatorGrid,
+        opts: &ResponseOptions,
+    ) -> Result<Vec<Result<RecordPeaks, ResponseError>>, ResponseError>;
+}
+
+/// The ground acceleration the oscillators see: the record, then `tail_s` of zeros (the
+/// first tail segment ramps linearly from the last sample to zero, as the piecewise-linear
+/// convention implies).
+pub fn excitation(record: &Record, tail_s: f64) -> std::borrow::Cow<'_, [f64]> {
+    let n_tail = tail_samples(record.dt_s, tail_s);
+    if n_tail == 0 {
+        std::borrow::Cow::Borrowed(&record.accel_mps2)
+    } else {
+        let mut v = Vec::with_capacity(record.npts() + n_tail);
+        v.extend_from_slice(&record.accel_mps2);
+        v.resize(record.npts() + n_tail, 0.0);
+        std::borrow::Cow::Owned(v)
+    }
+}
+
+/// Number of zero samples a tail of `tail_s` adds at step `dt_s` (rounded up).
+pub fn tail_samples(dt_s: f64, tail_s: f64) -> usize {
+    if tail_s > 0.0 {
+        (tail_s / dt_s - 1e-9).ceil() as usize
+    } else {
+        0
+    }
+}
+
+/// A rigid oscillator (T = 0) moves with the ground: SD = SV = 0, SA = PGA.
+pub fn rigid_peaks(accel_mps2: &[f64]) -> Peaks {
+    Peaks {
+        sd_m: 0.0,
+        sv_mps: 0.0,
+        sa_mps2: accel_mps2.iter().fold(0.0, |m: f64, a| m.max(a.abs())),
+    }
+}
+
+/// Oscillator-steps a batch costs: Σ over records of (npts − 1 + tail) × oscillators.
+/// This is the figure the throughput numbers divide by.
+pub fn oscillator_steps(records: &[Record], grid: &OscillatorGrid, tail_s: f64) -> u64 {
+    records
+        .iter()
+        .map(|r| {
+            let steps = (r.npts() - 1 + tail_samples(r.dt_s, tail_s)) as u64;
+            steps * grid.len() as u64
+        })
+        .sum()
+}

@@ -1,0 +1,185 @@
+//! The reference integrator: serial f64, one oscillator at a time, written to be read.
+//! Everything else is tested against it; it is tested against closed forms.
+
+use super::coefficients::{self, Coefficients};
+use super::{Peaks, RecordPeaks, ResponseOptions, excitation, rigid_peaks};
+use crate::grid::{Oscillator, OscillatorGrid};
+use crate::record::Record;
+
+/// Peaks of one oscillator under `accel_mps2` sampled at `dt_s`, from rest, by the exact
+/// recurrence x[k+1] = A x[k] + B0 a[k] + B1 a[k+1]. Peaks are read at the samples,
+/// k = 0 … n−1 (PEER's convention).
+pub fn oscillator_peaks(osc: Oscillator, dt_s: f64, accel_mps2: &[f64]) -> Peaks {
+    if osc.period_s == 0.0 {
+        return rigid_peaks(accel_mps2);
+    }
+    let c: Coefficients = coefficients::exact(osc, dt_s);
+    let a = c.a();
+    let (mut u, mut v) = (0.0_f64, 0.0_f64);
+    let mut peaks = Peaks::default();
+    for k in 0..accel_mps2.len().saturating_sub(1) {
+        let (ak, ak1) = (accel_mps2[k], accel_mps2[k + 1]);
+        let u_next = a[0][0] * u + a[0][1] * v + c.b0[0] * ak + c.b1[0] * ak1;
+        let v_next = a[1][0] * u + a[1][1] * v + c.b0[1] * ak + c.b1[1] * ak1;
+        u = u_next;
+        v = v_next;
+        // Absolute acceleration u'' + a_g = −(2ξω u' + ω² u), from the equation of motion.
+        let at = -(c.two_xi_omega * v + c.omega2 * u);
+        peaks.sd_m = peaks.sd_m.max(u.abs());
+        peaks.sv_mps = peaks.sv_mps.max(v.abs());
+        peaks.sa_mps2 = peaks.sa_mps2.max(at.abs());
+    }
+    peaks
+}
+
+/// Peaks of every oscillator of the grid for one record (exact method).
+pub fn record_peaks(record: &Record, grid: &OscillatorGrid, opts: &ResponseOptions) -> RecordPeaks {
+    let accel = excitation(record, opts.tail_s);
+    grid.oscillators()
+        .map(|osc| oscillator_peaks(osc, record.dt_s, &accel))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::response::coefficients::omega;
+    use std::f64::consts::PI;
+
+    fn osc(t: f64, z: f64) -> Oscillator {
+        Oscillator {
+            period_s: t,
+            damping: z,
+        }
+    }
+
+    /// A step of constant acceleration a0 from rest (numerics.md): the peak displacement is
+    /// (a0/ω²)(1 + exp(−πξ/√(1−ξ²))), reached at t = π/ω_d. Piecewise-linear input represents
+    /// a step exactly, so sampling the time of the peak exactly (π/ω_d a multiple of dt)
+    /// must reproduce it to rounding.
+    #[test]
+    fn step_input_peak_displacement() {
+        for &z in &[0.0, 0.02, 0.05, 0.2] {
+            let a0 = 1.7;
+            // Choose T so that t_peak = π/ω_d = 200 dt exactly.
+            let dt = 0.005;
+            let wd = PI / (200.0 * dt);
+            let w = wd / (1.0_f64 - z * z).sqrt();
+            let t = 2.0 * PI / w;
+            // Start the step at sample 0 with a[0] = a0: the record is a constant a0 from t = 0.
+            let accel = vec![a0; 1000];
+            let p = oscillator_peaks(osc(t, z), dt, &accel);
+            let expected = a0 / (w * w) * (1.0 + (-PI * z / (1.0 - z * z).sqrt()).exp());
+            let rel = (p.sd_m - expected).abs() / expected;
+            assert!(
+                rel < 1e-12,
+                "z={z}: SD {} vs closed form {expected} (rel {rel:e})",
+                p.sd_m
+            );
+        }
+    }
+
+    /// Free vibration, Chopra Example 3.7 (the textbook's units): m = 10/386.4 lb·s²/in and
+    /// k = 20 lb/in give ω = √(k/m) = 27.8 rad/s, T = 0.226 s; a displacement ratio of 1.18
+    /// per cycle means ξ = ln(1.18)/(2π) = 0.026 (eq. 2.2.4, small-damping form). We give the
+    /// oscillator an initial velocity with a one-sample acceleration pulse and check that
+    /// successive positive peaks of u decay by exp(2πξ/√(1−ξ²)) per cycle, with the cycle
+    /// T_D = T/√(1−ξ²).
+    #[test]
+    fn free_vibration_textbook_example_3_7() {
+        let m: f64 = 10.0 / 386.4;
+        let k: f64 = 20.0;
+        let w: f64 = (k / m as f64).sqrt();
+        assert!((w - 27.8).abs() < 0.05, "ω = {w}");
+        let t = 2.0 * PI / w;
+        let ratio: f64 = 1.18;
+        let z = ratio.ln() / (2.0 * PI);
+        assert!((z - 0.026).abs() < 0.0005, "ξ = {z}");
+        // Integrate a pulse then zeros; track u at every sample with the reference's own
+        // recurrence (coefficients from the shared module) and find peaks by parabola fit.
+        let dt = 1e-4;
+        let c = coefficients::exact(osc(t, z), dt);
+        let a = c.a();
+        let mut accel = vec![0.0; 40_000];
+        accel[1] = -1.0;
+        let (mut u, mut v) = (0.0, 0.0);
+        let mut us = Vec::with_capacity(accel.len());
+        for k in 0..accel.len() - 1 {
+            let un = a[0][0] * u + a[0][1] * v + c.b0[0] * accel[k] + c.b1[0] * accel[k + 1];
+            let vn = a[1][0] * u + a[1][1] * v + c.b0[1] * accel[k] + c.b1[1] * accel[k + 1];
+            u = un;
+            v = vn;
+            us.push(u);
+        }
+        // Successive maxima after the pulse.
+        let maxima: Vec<(f64, f64)> = (10..us.len() - 1)
+            .filter(|&i| us[i] > us[i - 1] && us[i] >= us[i + 1] && us[i] > 0.0)
+            .map(|i| {
+                // Parabolic interpolation of the peak.
+                let (y0, y1, y2) = (us[i - 1], us[i], us[i + 1]);
+                let d = 0.5 * (y0 - y2) / (y0 - 2.0 * y1 + y2);
+                ((i as f64 + d) * dt, y1 - 0.25 * (y0 - y2) * d)
+            })
+            .collect();
+        assert!(maxima.len() > 5);
+        let td = t / (1.0 - z * z).sqrt();
+        let expected_ratio = (2.0 * PI * z / (1.0 - z * z).sqrt()).exp();
+        for w2 in maxima.windows(2) {
+            let (t0, u0) = w2[0];
+            let (t1, u1) = w2[1];
+            assert!(((t1 - t0) - td).abs() < 1e-7, "period {} vs {td}", t1 - t0);
+            assert!(
+                ((u0 / u1) - expected_ratio).abs() < 1e-7,
+                "ratio {} vs {expected_ratio}",
+                u0 / u1
+            );
+        }
+        // The textbook's rounded 1.18 per cycle.
+        assert!((expected_ratio - 1.18).abs() < 1e-3);
+    }
+
+    /// Harmonic steady state: a_g = a0 sin(Ω t) drives u to amplitude
+    /// (a0/ω²)/√((1−r²)² + (2ξr)²), r = Ω/ω (Chopra eq. 3.2.4–3.2.7). With heavy damping the
+    /// transient dies, and the late-time peak of |u| must match; the piecewise-linear input
+    /// with 1000 samples a cycle is within (Ωdt)²/12 ≈ 3e-6 of the sine.
+    #[test]
+    fn harmonic_steady_state_amplitude() {
+        let (t, z) = (0.5, 0.2);
+        let w = omega(t);
+        let big_w = 0.8 * w;
+        let a0 = 2.0;
+        let dt = 2.0 * PI / big_w / 1000.0;
+        let n = 60_000;
+        let accel: Vec<f64> = (0..n).map(|k| a0 * (big_w * k as f64 * dt).sin()).collect();
+        // The transient decays as e^{−ξωt}: over 60 forcing cycles it falls by e^{−0.2·2π·60/0.8}
+        // ≈ 1e-41, so the peak over the last 3 cycles is the steady amplitude.
+        let r: f64 = big_w / w;
+        let expected = (a0 / (w * w)) / ((1.0 - r * r).powi(2) + (2.0 * z * r).powi(2)).sqrt();
+        let c = coefficients::exact(osc(t, z), dt);
+        let a = c.a();
+        let (mut u, mut v) = (0.0_f64, 0.0_f64);
+        let mut late_peak = 0.0_f64;
+        for k in 0..n - 1 {
+            let un = a[0][0] * u + a[0][1] * v + c.b0[0] * accel[k] + c.b1[0] * accel[k + 1];
+            let vn = a[1][0] * u + a[1][1] * v + c.b0[1] * accel[k] + c.b1[1] * accel[k + 1];
+            u = un;
+            v = vn;
+            if k > n - 3000 {
+                late_peak = late_peak.max(u.abs());
+            }
+        }
+        let rel = (late_peak - expected).abs() / expected;
+        assert!(
+            rel < 1e-5,
+            "steady amplitude {late_peak} vs {expected} (rel {rel:e})"
+        );
+    }
+
+    #[test]
+    fn rigid_oscillator_gives_pga() {
+        let accel = [0.0, 0.3, -1.2, 0.5];
+        let p = oscillator_peaks(osc(0.0, 0.05), 0.01, &accel);
+        assert_eq!(p.sa_mps2, 1.2);
+        assert_eq!(p.sd_m, 0.0);
+    }
+}
