@@ -5,6 +5,7 @@
 //! backend) -> [`spectra`] (SD, SV, SA, PSV, PSA) -> [`output`] (files).
 
 pub mod grid;
+pub mod output;
 pub mod record;
 pub mod response;
 pub mod spectra;

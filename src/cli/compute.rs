@@ -1,0 +1,234 @@
+//! `quakespec compute`: records in, spectra files out.
+//!
+//! Steps: collect the input files -> read them in batches on a reader thread (parsing the
+//! next batch while the backend integrates this one) -> integrate the batch -> spectra ->
+//! write `spectra.csv`, `<record>.csv`, `records.csv` (and plots) -> one summary line.
+
+use std::collections::HashMap;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::mpsc;
+use std::time::Instant;
+
+use anyhow::Context;
+use quakespec::grid::{self, OscillatorGrid};
+use quakespec::output::{records_csv::RecordsWriter, spectra_csv};
+use quakespec::record::{self, FileOutcome, Format, ReadOptions, Record};
+use quakespec::response::{self, Backend, Method, ResponseOptions, Substeps};
+use quakespec::spectra;
+use quakespec::units::{AccelUnit, LengthUnit};
+
+use super::Outcome;
+
+#[derive(Debug, clap::Args)]
+pub struct ComputeArgs {
+    /// Record files or directories (walked recursively).
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Periods: nga-west2 (111 periods, 0.01-20 s), log:MIN:MAX:COUNT, a comma list, or @FILE.
+    /// Period 0 means PGA.
+    #[arg(long, default_value = "nga-west2")]
+    pub periods: String,
+    /// Damping ratios, comma list (0.05 = 5 % of critical).
+    #[arg(long, default_value = "0.05")]
+    pub damping: String,
+    /// Backend.
+    #[arg(long, default_value = "cpu")]
+    pub backend: String,
+    /// Integration method: exact, newmark-average, newmark-linear.
+    #[arg(long, default_value = "exact")]
+    pub method: Method,
+    /// Newmark sub-steps per record step: auto (at least 50 per oscillator period) or a number.
+    #[arg(long, default_value = "auto")]
+    pub substeps: String,
+    /// Length unit of the SD/SV/PSV/PGV/PGD columns: m, cm, mm, in, ft.
+    #[arg(long, default_value = "m")]
+    pub length_unit: LengthUnit,
+    /// Free-vibration tail (zero input) after the record, seconds. Default 0: peaks over the
+    /// record length only (PEER's convention).
+    #[arg(long, default_value_t = 0.0)]
+    pub tail: f64,
+    /// Skip format sniffing: peer-at2, cosmos-v2, csmip-v2, smc, knet, text2, text1.
+    #[arg(long)]
+    pub format: Option<Format>,
+    /// Time step (s) of single-column text files.
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Units of text files whose header does not state them: g, gal (cm/s2), m/s2, ...
+    #[arg(long)]
+    pub units: Option<AccelUnit>,
+    /// Records per batch handed to the backend.
+    #[arg(long, default_value_t = 256)]
+    pub batch: usize,
+}
+
+/// What the reader thread sends: a batch of records and the files it had to skip.
+struct Batch {
+    records: Vec<Record>,
+    failures: Vec<String>,
+    unrecognized: Vec<PathBuf>,
+}
+
+pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
+    let grid = OscillatorGrid::new(
+        grid::parse_periods(&args.periods)?,
+        grid::parse_dampings(&args.damping)?,
+    )?;
+    let opts = response_options(&args)?;
+    let read_opts = ReadOptions {
+        format: args.format,
+        dt_s: args.dt,
+        units: args.units,
+    };
+    if let Some(dt) = args.dt {
+        anyhow::ensure!(
+            dt > 0.0 && dt.is_finite(),
+            "--dt {dt}: the time step must be a positive number of seconds"
+        );
+    }
+    let backend = select_backend(&args.backend)?;
+    let files = record::collect_inputs(&args.inputs)?;
+    anyhow::ensure!(!files.is_empty(), "no files found in the inputs given");
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create output directory {}", args.out.display()))?;
+
+    let started = Instant::now();
+    let progress = progress_bar(files.len() as u64);
+    let batches = spawn_reader(files, read_opts, args.batch.max(1));
+
+    let mut spectra_out =
+        spectra_csv::SpectraWriter::create(&args.out.join("spectra.csv"), args.length_unit)?;
+    let mut records_out = RecordsWriter::create(&args.out.join("records.csv"), args.length_unit)?;
+    let mut seen_ids = HashMap::new();
+    let (mut done, mut failed, mut steps) = (0_usize, 0_usize, 0_u64);
+    for batch in batches {
+        for f in &batch.failures {
+            progress.suspend(|| eprintln!("error: {f} (record skipped)"));
+            failed += 1;
+        }
+        for p in &batch.unrecognized {
+            progress.suspend(|| {
+                eprintln!(
+                    "skipped: {}: no reader recognizes this file (use --format to force one)",
+                    p.display()
+                )
+            });
+        }
+        let mut records = batch.records;
+        for r in &mut records {
+            r.id = record::make_ids_unique(&mut seen_ids, &r.id);
+        }
+        let results = backend.compute(&records, &grid, &opts)?;
+        for (r, res) in records.iter().zip(results) {
+            match res {
+                Ok(peaks) => {
+                    let points = spectra::from_peaks(&grid, &peaks);
+                    spectra_out.write_record(&r.id, &points)?;
+                    spectra_csv::write_record_file(
+                        &args.out.join(format!("{}.csv", r.id)),
+                        &points,
+                        args.length_unit,
+                    )?;
+                    records_out.write_record(r)?;
+                    steps +=
+                        response::oscillator_steps(std::slice::from_ref(r), &grid, opts.tail_s);
+                    done += 1;
+                }
+                Err(e) => {
+                    progress.suspend(|| {
+                        eprintln!("error: {}: {e} (record skipped)", r.source.display())
+                    });
+                    failed += 1;
+                }
+            }
+        }
+        progress.inc((records.len() + batch.failures.len() + batch.unrecognized.len()) as u64);
+    }
+    spectra_out.finish()?;
+    records_out.finish()?;
+    progress.finish_and_clear();
+    let secs = started.elapsed().as_secs_f64();
+    eprintln!(
+        "{done} records done, {failed} failed; {steps} oscillator-steps in {secs:.3} s = {:.3e} oscillator-steps/s; backend {}",
+        steps as f64 / secs.max(1e-9),
+        backend.describe()
+    );
+    Ok(if failed > 0 {
+        Outcome::SomeFailed
+    } else {
+        Outcome::AllGood
+    })
+}
+
+fn response_options(args: &ComputeArgs) -> anyhow::Result<ResponseOptions> {
+    anyhow::ensure!(
+        args.tail.is_finite() && args.tail >= 0.0,
+        "--tail {}: give the free-vibration tail in seconds, >= 0",
+        args.tail
+    );
+    let substeps = match args.substeps.trim() {
+        "auto" => Substeps::Auto,
+        n => Substeps::Fixed(
+            n.parse::<u32>()
+                .ok()
+                .filter(|&n| n >= 1)
+                .with_context(|| format!("--substeps '{n}': give auto or a whole number >= 1"))?,
+        ),
+    };
+    Ok(ResponseOptions {
+        method: args.method,
+        tail_s: args.tail,
+        substeps,
+    })
+}
+
+fn select_backend(name: &str) -> anyhow::Result<Box<dyn Backend>> {
+    match name.trim() {
+        "cpu" => Ok(Box::new(response::cpu::CpuBackend)),
+        other => anyhow::bail!("--backend '{other}': this build has only the cpu backend"),
+    }
+}
+
+/// Read files on a separate thread, a batch at a time, so parsing overlaps integration and
+/// at most two batches of records are in memory at once (the channel holds one).
+fn spawn_reader(files: Vec<PathBuf>, opts: ReadOptions, batch: usize) -> mpsc::IntoIter<Batch> {
+    let (tx, rx) = mpsc::sync_channel::<Batch>(1);
+    std::thread::spawn(move || {
+        for chunk in files.chunks(batch) {
+            let mut b = Batch {
+                records: Vec::new(),
+                failures: Vec::new(),
+                unrecognized: Vec::new(),
+            };
+            for path in chunk {
+                match record::read_file(path, &opts) {
+                    FileOutcome::Records(rs) => b.records.extend(rs),
+                    FileOutcome::Unrecognized => b.unrecognized.push(path.clone()),
+                    FileOutcome::Failed(e) => b.failures.push(e.to_string()),
+                }
+            }
+            if tx.send(b).is_err() {
+                return;
+            }
+        }
+    });
+    rx.into_iter()
+}
+
+fn progress_bar(len: u64) -> indicatif::ProgressBar {
+    if std::io::stderr().is_terminal() {
+        let pb = indicatif::ProgressBar::new(len);
+        pb.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} files {elapsed_precise} eta {eta}",
+            )
+            .expect("static template"),
+        );
+        pb
+    } else {
+        indicatif::ProgressBar::hidden()
+    }
+}

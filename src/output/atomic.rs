@@ -1,0 +1,98 @@
+//! Write-then-rename: the file appears whole or not at all.
+
+use std::io::Write;
+use std::path::Path;
+
+use super::OutputError;
+
+/// Write `bytes` to `path` atomically: a temporary file in the same folder (same file
+/// system, so the rename is atomic), flushed and synced, then renamed over `path`.
+pub fn write(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".quakespec-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(|e| OutputError::io(dir, e))?;
+    tmp.write_all(bytes).map_err(|e| OutputError::io(path, e))?;
+    tmp.as_file()
+        .sync_all()
+        .map_err(|e| OutputError::io(path, e))?;
+    tmp.persist(path)
+        .map_err(|e| OutputError::io(path, e.error))?;
+    Ok(())
+}
+
+/// An output being built in memory or streamed to a temporary file, renamed on `commit`.
+/// Dropped without `commit`, the temporary file is removed and `path` is untouched.
+pub struct AtomicFile {
+    path: std::path::PathBuf,
+    tmp: tempfile::NamedTempFile,
+    writer: std::io::BufWriter<std::fs::File>,
+}
+
+impl AtomicFile {
+    pub fn create(path: &Path) -> Result<Self, OutputError> {
+        let dir = path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
+        let tmp = tempfile::Builder::new()
+            .prefix(".quakespec-")
+            .suffix(".tmp")
+            .tempfile_in(dir)
+            .map_err(|e| OutputError::io(dir, e))?;
+        let file = tmp.reopen().map_err(|e| OutputError::io(path, e))?;
+        Ok(AtomicFile {
+            path: path.to_path_buf(),
+            tmp,
+            writer: std::io::BufWriter::new(file),
+        })
+    }
+
+    pub fn writer(&mut self) -> &mut impl Write {
+        &mut self.writer
+    }
+
+    pub fn commit(self) -> Result<(), OutputError> {
+        let AtomicFile { path, tmp, writer } = self;
+        let file = writer
+            .into_inner()
+            .map_err(|e| OutputError::io(&path, e.into_error()))?;
+        file.sync_all().map_err(|e| OutputError::io(&path, e))?;
+        tmp.persist(&path)
+            .map_err(|e| OutputError::io(&path, e.error))?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uncommitted_file_leaves_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("out.csv");
+        std::fs::write(&p, "old").unwrap();
+        {
+            let mut f = AtomicFile::create(&p).unwrap();
+            f.writer().write_all(b"half").unwrap();
+            // dropped: simulates a failure mid-write
+        }
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "old");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        let mut f = AtomicFile::create(&p).unwrap();
+        f.writer().write_all(b"new").unwrap();
+        f.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
+        write(&p, b"again").unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "again");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+}
