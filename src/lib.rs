@@ -4,6 +4,7 @@
 //! [`grid`] (periods x damping ratios) -> [`response`] (peak oscillator responses, on a
 //! backend) -> [`spectra`] (SD, SV, SA, PSV, PSA) -> [`output`] (files).
 
+pub mod bench;
 pub mod grid;
 pub mod output;
 pub mod record;

@@ -4,8 +4,8 @@
 //! over the threads. Inside a task the time loop advances all lanes of the block per
 //! sample: the lanes are independent, laid out as structure of arrays, so the compiler
 //! turns the lane loop into SIMD (AVX-512/AVX2 where the CPU has them, chosen at run
-//! time). The arithmetic per lane is the reference's, operation for operation and in the
-//! same order, and no FMA contraction happens in Rust, so results equal the reference's.
+//! time). The arithmetic per lane is the reference's recurrence with the multiply-adds
+//! fused where the CPU has FMA, so results equal the reference's to rounding.
 
 use rayon::prelude::*;
 
@@ -92,9 +92,22 @@ fn max_abs(m: f64, x: f64) -> f64 {
     if a > m { a } else { m }
 }
 
-/// The time loop over one block. Returns the lanes' (sd, sv, sa).
+/// a·b + c, fused into one rounding where the CPU has FMA (`FMA = true` is only
+/// instantiated inside `target_feature(enable = "fma")` functions; elsewhere `mul_add`
+/// would call a slow software fma).
 #[inline(always)]
-fn run_block_generic(b: &Block, accel: &[f64]) -> [[f64; LANES]; 3] {
+fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA { a.mul_add(b, c) } else { a * b + c }
+}
+
+/// The time loop over one block. Returns the lanes' (sd, sv, sa).
+///
+/// Per lane the arithmetic is the reference's recurrence; the input terms B0·a[k] + B1·a[k+1]
+/// are formed first, off the u, v dependency chain, so each step's chain is two fused
+/// multiply-adds. With FMA the result differs from the reference by rounding only
+/// (tested ≤ 1e-12 relative on every sample record).
+#[inline(always)]
+fn run_block_generic<const FMA: bool>(b: &Block, accel: &[f64]) -> [[f64; LANES]; 3] {
     let mut u = [0.0_f64; LANES];
     let mut v = [0.0_f64; LANES];
     let mut sd = [0.0_f64; LANES];
@@ -103,11 +116,14 @@ fn run_block_generic(b: &Block, accel: &[f64]) -> [[f64; LANES]; 3] {
     for w in accel.windows(2) {
         let (ak, ak1) = (w[0], w[1]);
         for l in 0..LANES {
-            let u_next = b.a11[l] * u[l] + b.a12[l] * v[l] + b.b0u[l] * ak + b.b1u[l] * ak1;
-            let v_next = b.a21[l] * u[l] + b.a22[l] * v[l] + b.b0v[l] * ak + b.b1v[l] * ak1;
+            let load_u = madd::<FMA>(b.b0u[l], ak, b.b1u[l] * ak1);
+            let load_v = madd::<FMA>(b.b0v[l], ak, b.b1v[l] * ak1);
+            let u_next = madd::<FMA>(b.a11[l], u[l], madd::<FMA>(b.a12[l], v[l], load_u));
+            let v_next = madd::<FMA>(b.a21[l], u[l], madd::<FMA>(b.a22[l], v[l], load_v));
             u[l] = u_next;
             v[l] = v_next;
-            let at = -(b.two_xi_omega[l] * v_next + b.omega2[l] * u_next);
+            // Absolute acceleration −(2ξω u' + ω² u); only its magnitude is kept.
+            let at = madd::<FMA>(b.two_xi_omega[l], v_next, b.omega2[l] * u_next);
             sd[l] = max_abs(sd[l], u_next);
             sv[l] = max_abs(sv[l], v_next);
             sa[l] = max_abs(sa[l], at);
@@ -117,26 +133,29 @@ fn run_block_generic(b: &Block, accel: &[f64]) -> [[f64; LANES]; 3] {
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,fma")]
 fn run_block_avx512(b: &Block, accel: &[f64]) -> [[f64; LANES]; 3] {
-    run_block_generic(b, accel)
+    run_block_generic::<true>(b, accel)
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn run_block_avx2(b: &Block, accel: &[f64]) -> [[f64; LANES]; 3] {
-    run_block_generic(b, accel)
+    run_block_generic::<true>(b, accel)
 }
 
 /// The instruction set the block loop runs with on this CPU.
 pub fn simd_level() -> &'static str {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            return "avx512";
+        if std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("fma")
+        {
+            return "avx512+fma";
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            return "avx2";
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            return "avx2+fma";
         }
     }
     "baseline"
@@ -145,16 +164,17 @@ pub fn simd_level() -> &'static str {
 fn run_block(b: &Block, accel: &[f64]) -> [[f64; LANES]; 3] {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F (checked just above).
+        let fma = std::arch::is_x86_feature_detected!("fma");
+        if fma && std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F and FMA (checked just above).
             return unsafe { run_block_avx512(b, accel) };
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked just above).
+        if fma && std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 and FMA (checked just above).
             return unsafe { run_block_avx2(b, accel) };
         }
     }
-    run_block_generic(b, accel)
+    run_block_generic::<false>(b, accel)
 }
 
 /// The fast CPU backend.
@@ -278,7 +298,8 @@ mod tests {
     }
 
     /// Padding lanes, the rigid oscillator and a grid not a multiple of LANES: every
-    /// oscillator equals the reference's bit for bit (same operations in the same order).
+    /// oscillator equals the reference's to 1e-12 relative (FMA changes the rounding of each
+    /// step by half an ulp; the recurrence is stable, so those errors stay ~1e-14).
     #[test]
     fn fast_equals_reference_on_synthetic_records() {
         let grid = OscillatorGrid::new(
@@ -296,7 +317,18 @@ mod tests {
             let f = f.unwrap();
             let slow = reference::record_peaks(r, &grid, &opts);
             for (i, (a, b)) in f.iter().zip(&slow).enumerate() {
-                assert_eq!(a, b, "record {} oscillator {:?}", r.id, grid.oscillator(i));
+                for (x, y, what) in [
+                    (a.sd_m, b.sd_m, "SD"),
+                    (a.sv_mps, b.sv_mps, "SV"),
+                    (a.sa_mps2, b.sa_mps2, "SA"),
+                ] {
+                    assert!(
+                        (x - y).abs() <= 1e-12 * y.abs(),
+                        "record {} {:?} {what}: fast {x} vs reference {y}",
+                        r.id,
+                        grid.oscillator(i)
+                    );
+                }
             }
         }
     }

@@ -1,0 +1,231 @@
+//! `quakespec compute` end to end through the binary.
+
+mod common;
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+
+fn quakespec() -> Command {
+    Command::cargo_bin("quakespec").unwrap()
+}
+
+fn lines(path: &std::path::Path) -> Vec<String> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect()
+}
+
+#[test]
+fn compute_all_sample_records_writes_every_output() {
+    let out = tempfile::tempdir().unwrap();
+    quakespec()
+        .args([
+            "compute",
+            "--backend",
+            "cpu",
+            "--damping",
+            "0.02,0.05",
+            "--out",
+        ])
+        .arg(out.path())
+        .arg(common::data("records"))
+        .assert()
+        .success()
+        .stderr(
+            predicate::str::contains("22 records done, 0 failed")
+                .and(predicate::str::contains("oscillator-steps/s")),
+        );
+    let spectra = lines(&out.path().join("spectra.csv"));
+    assert_eq!(
+        spectra[0],
+        "record,damping,period_s,sd_m,sv_mps,sa_g,psv_mps,psa_g"
+    );
+    assert_eq!(spectra.len(), 1 + 22 * 2 * 111);
+    let records = lines(&out.path().join("records.csv"));
+    assert_eq!(
+        records[0],
+        "record,source,format,component,npts,dt_s,duration_s,pga_g,pgv_mps,pgd_m"
+    );
+    assert_eq!(records.len(), 23);
+    let elc = records
+        .iter()
+        .find(|l| l.starts_with("RSN6_IMPVALL.I_I-ELC180-hor1,"))
+        .unwrap();
+    let f: Vec<&str> = elc.split(',').collect();
+    assert_eq!(f[4], "5372");
+    assert_eq!(f[5], "0.01");
+    assert!(
+        (f[7].parse::<f64>().unwrap() - 0.2808).abs() < 5e-5,
+        "{elc}"
+    );
+    // SOURCES.md: PGV 30.93 cm/s by trapezoid integration without baseline correction.
+    assert!(
+        (f[8].parse::<f64>().unwrap() - 0.3093).abs() < 5e-4,
+        "{elc}"
+    );
+    let per = lines(&out.path().join("CE58667_2.csv"));
+    assert_eq!(per[0], "damping,period_s,sd_m,sv_mps,sa_g,psv_mps,psa_g");
+    assert_eq!(per.len(), 1 + 2 * 111);
+    // No temporary files left behind.
+    for e in std::fs::read_dir(out.path()).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!name.ends_with(".tmp"), "{name}");
+    }
+}
+
+/// `--length-unit in` scales the length columns by 1/0.0254 and renames them; g columns stay.
+#[test]
+fn length_unit_inches() {
+    let (m, inch) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let rec = common::data("records/peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2");
+    for (dir, unit) in [(&m, "m"), (&inch, "in")] {
+        quakespec()
+            .args([
+                "compute",
+                "--periods",
+                "0.1,1,3",
+                "--length-unit",
+                unit,
+                "--out",
+            ])
+            .arg(dir.path())
+            .arg(&rec)
+            .assert()
+            .success();
+    }
+    let a = lines(&m.path().join("spectra.csv"));
+    let b = lines(&inch.path().join("spectra.csv"));
+    assert_eq!(
+        b[0],
+        "record,damping,period_s,sd_in,sv_inps,sa_g,psv_inps,psa_g"
+    );
+    for (la, lb) in a[1..].iter().zip(&b[1..]) {
+        let fa: Vec<f64> = la.split(',').skip(1).map(|x| x.parse().unwrap()).collect();
+        let fb: Vec<f64> = lb.split(',').skip(1).map(|x| x.parse().unwrap()).collect();
+        for k in [2, 3, 5] {
+            assert!((fb[k] * 0.0254 / fa[k] - 1.0).abs() < 1e-14, "{la} / {lb}");
+        }
+        assert_eq!(fa[4], fb[4]);
+        assert_eq!(fa[6], fb[6]);
+    }
+}
+
+/// A batch with one good record, one truncated record and one unreadable file: the good one is
+/// written, the bad one is reported with file and line, and the exit code is 1.
+#[test]
+fn bad_record_is_reported_and_skipped_with_exit_1() {
+    let input = tempfile::tempdir().unwrap();
+    let good = common::data("records/peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2");
+    std::fs::copy(&good, input.path().join("good.AT2")).unwrap();
+    let text = std::fs::read_to_string(&good).unwrap();
+    // Truncate: keep the header and 10 data lines of 200.
+    let truncated: Vec<&str> = text.lines().take(14).collect();
+    std::fs::write(input.path().join("truncated.AT2"), truncated.join("\n")).unwrap();
+    let mut bad_value: Vec<String> = text.lines().map(String::from).collect();
+    bad_value[20] = "  .1234E-02  abc  .1E-02  .1E-02  .1E-02".into();
+    std::fs::write(input.path().join("nonnumeric.AT2"), bad_value.join("\n")).unwrap();
+    std::fs::write(input.path().join("notes.bin"), [0u8, 159, 146, 150, 7, 7]).unwrap();
+    let out = tempfile::tempdir().unwrap();
+    quakespec()
+        .args(["compute", "--periods", "0.2,1", "--out"])
+        .arg(out.path())
+        .arg(input.path())
+        .assert()
+        .code(1)
+        .stderr(
+            predicate::str::contains("truncated.AT2")
+                .and(predicate::str::contains("nonnumeric.AT2:21"))
+                .and(predicate::str::contains("skipped: "))
+                .and(predicate::str::contains("1 records done, 2 failed")),
+        );
+    let spectra = lines(&out.path().join("spectra.csv"));
+    assert_eq!(spectra.len(), 1 + 2);
+    assert!(spectra[1].starts_with("good,"));
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    let out = tempfile::tempdir().unwrap();
+    let rec = common::data("records/peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2");
+    for (args, needle) in [
+        (vec!["--periods", "0.1,-1"], "period -1"),
+        (vec!["--damping", "abc"], "damping"),
+        (vec!["--periods", "log:1:0.1:5"], "MIN < MAX"),
+        (vec!["--method", "euler"], "euler"),
+        (vec!["--tail", "-3"], "--tail"),
+        (vec!["--dt", "0"], "--dt"),
+    ] {
+        quakespec()
+            .arg("compute")
+            .args(&args)
+            .arg("--out")
+            .arg(out.path())
+            .arg(&rec)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(needle));
+    }
+    quakespec().arg("compute").assert().code(2);
+    // Nothing was written by the failed runs.
+    assert_eq!(std::fs::read_dir(out.path()).unwrap().count(), 0);
+}
+
+/// A re-run into the same folder replaces spectra.csv whole.
+#[test]
+fn rerun_replaces_outputs() {
+    let out = tempfile::tempdir().unwrap();
+    let rec = common::data("records/peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2");
+    quakespec()
+        .args(["compute", "--periods", "0.1,0.2,0.3", "--out"])
+        .arg(out.path())
+        .arg(&rec)
+        .assert()
+        .success();
+    assert_eq!(lines(&out.path().join("spectra.csv")).len(), 4);
+    quakespec()
+        .args(["compute", "--periods", "0.5", "--out"])
+        .arg(out.path())
+        .arg(&rec)
+        .assert()
+        .success();
+    assert_eq!(lines(&out.path().join("spectra.csv")).len(), 2);
+}
+
+/// Newmark through the CLI: a fixed sub-step count past the linear-acceleration stability
+/// limit is refused per record (exit 1, message says why); auto works.
+#[test]
+fn newmark_linear_stability_is_enforced() {
+    let out = tempfile::tempdir().unwrap();
+    let rec = common::data("records/peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2");
+    quakespec()
+        .args([
+            "compute",
+            "--method",
+            "newmark-linear",
+            "--substeps",
+            "1",
+            "--periods",
+            "0.02,1",
+            "--out",
+        ])
+        .arg(out.path())
+        .arg(&rec)
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("unstable"));
+    quakespec()
+        .args([
+            "compute",
+            "--method",
+            "newmark-linear",
+            "--periods",
+            "0.02,1",
+            "--out",
+        ])
+        .arg(out.path())
+        .arg(&rec)
+        .assert()
+        .success();
+}

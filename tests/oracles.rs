@@ -1,0 +1,186 @@
+//! Published spectra, computed by other people's programs from records bundled in
+//! data/records, against every backend (data/oracles/README.md states units and sources).
+
+mod common;
+
+use quakespec::grid::OscillatorGrid;
+use quakespec::response::ResponseOptions;
+use quakespec::spectra;
+use quakespec::units::G_MPS2;
+
+/// PEER NGA-West2 flatfile PSA (g) for RSN8883 at 5 %: h1 = ...13849360.AT2,
+/// h2 = ...13849090.AT2. PEER integrates piecewise-linearly but resamples the record at short
+/// periods, so the agreement promised is 0.1 % for T ≥ 0.05 s only (oracles/README.md).
+#[test]
+fn peer_nga_west2_rsn8883_psa_within_0_1_percent() {
+    let text = std::fs::read_to_string(common::data("oracles/peer_nga_west2_RSN8883_RSN8884.json"))
+        .unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let entry = json
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| {
+            e["rsn"].as_u64() == Some(8883)
+                || e["fnames"][0].as_str().unwrap().starts_with("RSN8883")
+        })
+        .expect("RSN8883 entry");
+    let periods: Vec<f64> = entry["period"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p.as_f64().unwrap())
+        .collect();
+    let spectra_5 = entry["spectra"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["damping"].as_f64() == Some(0.05))
+        .unwrap();
+    let grid = OscillatorGrid::new(periods.clone(), vec![0.05]).unwrap();
+    for (component, file_index) in [("h1", 0), ("h2", 1)] {
+        let fname = entry["fnames"][file_index].as_str().unwrap();
+        let rec = common::read(&format!("records/peer_at2/{fname}")).remove(0);
+        let expected: Vec<f64> = spectra_5[component]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        for (label, backend) in common::backends() {
+            let peaks = backend
+                .compute(
+                    std::slice::from_ref(&rec),
+                    &grid,
+                    &ResponseOptions::default(),
+                )
+                .unwrap()
+                .remove(0)
+                .unwrap();
+            let pts = spectra::from_peaks(&grid, &peaks);
+            let mut worst = 0.0_f64;
+            for (p, &want) in pts.iter().zip(&expected) {
+                if p.period_s < 0.05 {
+                    continue;
+                }
+                let got = p.psa_mps2 / G_MPS2;
+                let rel = (got / want - 1.0).abs();
+                worst = worst.max(rel);
+                assert!(
+                    rel <= 1e-3,
+                    "[{label}] {} ({component}) T = {} s, 5 %: PSA {got} g vs PEER {want} g ({:.3} %)",
+                    rec.id,
+                    p.period_s,
+                    rel * 100.0
+                );
+            }
+            eprintln!(
+                "[{label}] RSN8883 {component}: worst PSA difference vs PEER for T >= 0.05 s: {:.4} %",
+                worst * 100.0
+            );
+        }
+    }
+}
+
+/// One period group of Boore's smc2psa_rot output.
+struct BooreRow {
+    period_s: f64,
+    aa_gal: [f64; 2],
+    psa_gal: [f64; 2],
+}
+
+/// Parse the A-CAT090/A-CAT180 row of smc2psa_rot's output: after the `damp` column,
+/// groups of 14 columns per period (PERxx, npts_subset, aa_1_ar, aa_2_ar, psa_1_ar,
+/// psa_2_ar, ...). The period comes from the data row (labels truncate it).
+fn boore_cat_rows() -> Vec<BooreRow> {
+    let text = std::fs::read_to_string(common::data(
+        "oracles/smc2psa_rot_gmrot_rot_osc_ts.damp0.050.out",
+    ))
+    .unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let header = lines
+        .iter()
+        .find(|l| l.trim_start().starts_with("file1"))
+        .unwrap();
+    let names: Vec<&str> = header.split_whitespace().collect();
+    let row = lines
+        .iter()
+        .find(|l| l.contains("A-CAT090.AT2.smc"))
+        .unwrap();
+    let vals: Vec<&str> = row.split_whitespace().collect();
+    assert_eq!(names.len(), vals.len(), "header and row align");
+    let damp = names.iter().position(|n| *n == "damp").unwrap();
+    assert_eq!(vals[damp].parse::<f64>().unwrap(), 0.05);
+    assert_eq!(vals[0], "A-CAT090.AT2.smc");
+    let mut out = Vec::new();
+    let mut i = damp + 1;
+    while i + 14 <= names.len() {
+        assert!(
+            names[i].starts_with("PER"),
+            "group starts with PER at column {i}"
+        );
+        assert_eq!(names[i + 2], "aa_1_ar");
+        assert_eq!(names[i + 4], "psa_1_ar");
+        let f = |k: usize| vals[i + k].parse::<f64>().unwrap();
+        out.push(BooreRow {
+            period_s: f(0),
+            aa_gal: [f(2), f(3)],
+            psa_gal: [f(4), f(5)],
+        });
+        i += 14;
+    }
+    out
+}
+
+/// Boore's smc2psa_rot (exact piecewise-linear integration) for the CAT pair at 5 %: PSA and
+/// SA within 0.3 % at every period. It prints 7 significant digits, so rounding is not a limit.
+#[test]
+fn boore_smc2psa_cat_pair_psa_and_sa_within_0_3_percent() {
+    let rows = boore_cat_rows();
+    assert!(rows.len() >= 100, "{} periods", rows.len());
+    let grid = OscillatorGrid::new(rows.iter().map(|r| r.period_s).collect(), vec![0.05]).unwrap();
+    for (c, file) in [
+        "records/smc/A-CAT090.AT2.smc",
+        "records/smc/A-CAT180.AT2.smc",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let rec = common::read(file).remove(0);
+        for (label, backend) in common::backends() {
+            let peaks = backend
+                .compute(
+                    std::slice::from_ref(&rec),
+                    &grid,
+                    &ResponseOptions::default(),
+                )
+                .unwrap()
+                .remove(0)
+                .unwrap();
+            let pts = spectra::from_peaks(&grid, &peaks);
+            let (mut worst_psa, mut worst_sa) = (0.0_f64, 0.0_f64);
+            for (p, row) in pts.iter().zip(&rows) {
+                let psa_gal = p.psa_mps2 * 100.0;
+                let sa_gal = p.sa_mps2 * 100.0;
+                let rel_psa = (psa_gal / row.psa_gal[c] - 1.0).abs();
+                let rel_sa = (sa_gal / row.aa_gal[c] - 1.0).abs();
+                worst_psa = worst_psa.max(rel_psa);
+                worst_sa = worst_sa.max(rel_sa);
+                assert!(
+                    rel_psa <= 3e-3 && rel_sa <= 3e-3,
+                    "[{label}] {} T = {} s, 5 %: PSA {psa_gal} vs Boore {} gal; SA {sa_gal} vs Boore {} gal",
+                    rec.id,
+                    p.period_s,
+                    row.psa_gal[c],
+                    row.aa_gal[c]
+                );
+            }
+            eprintln!(
+                "[{label}] {}: worst vs Boore: PSA {:.4} %, SA {:.4} %",
+                rec.id,
+                worst_psa * 100.0,
+                worst_sa * 100.0
+            );
+        }
+    }
+}

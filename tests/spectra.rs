@@ -1,0 +1,217 @@
+//! Behaviour of the spectra on the real sample records, on every backend.
+
+mod common;
+
+use quakespec::grid::{NGA_WEST2_PERIODS_S, OscillatorGrid};
+use quakespec::output::records_csv::ground_peaks;
+use quakespec::response::{self, Backend, Method, ResponseOptions, cpu::CpuBackend};
+use quakespec::spectra;
+
+/// The fast backend against the serial reference on every sample record, NGA-West2 periods
+/// plus PGA, four dampings: ≤ 1e-12 relative (they differ only by FMA rounding).
+#[test]
+fn fast_cpu_matches_reference_on_every_sample_record() {
+    let recs = common::all_sample_records();
+    assert_eq!(recs.len(), 22, "20 files, CE58667.V2 holds 3 channels");
+    let mut periods = vec![0.0];
+    periods.extend_from_slice(&NGA_WEST2_PERIODS_S);
+    let grid = OscillatorGrid::new(periods, vec![0.0, 0.02, 0.05, 0.2]).unwrap();
+    let opts = ResponseOptions::default();
+    let fast = CpuBackend.compute(&recs, &grid, &opts).unwrap();
+    let mut worst = 0.0_f64;
+    for (r, f) in recs.iter().zip(fast) {
+        let f = f.unwrap();
+        let slow = response::reference::record_peaks(r, &grid, &opts);
+        for (i, (a, b)) in f.iter().zip(&slow).enumerate() {
+            let o = grid.oscillator(i);
+            for (x, y, what) in [
+                (a.sd_m, b.sd_m, "SD"),
+                (a.sv_mps, b.sv_mps, "SV"),
+                (a.sa_mps2, b.sa_mps2, "SA"),
+            ] {
+                let rel = (x - y).abs() / y.abs().max(f64::MIN_POSITIVE);
+                worst = worst.max(if y == 0.0 { (x - y).abs() } else { rel });
+                assert!(
+                    (x - y).abs() <= 1e-12 * y.abs(),
+                    "{} T = {} s, damping {}: {what} fast {x} vs reference {y}",
+                    r.id,
+                    o.period_s,
+                    o.damping
+                );
+            }
+        }
+    }
+    eprintln!("fast vs reference, worst relative difference over all sample records: {worst:e}");
+}
+
+/// ξ = 0: the absolute acceleration is −ω²u, so SA = PSA exactly at every period; and
+/// PSV = ω·SD, PSA = ω²·SD by definition.
+#[test]
+fn undamped_sa_equals_psa_and_pseudo_relations() {
+    let rec = common::read("records/peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2").remove(0);
+    let grid = OscillatorGrid::new(NGA_WEST2_PERIODS_S.to_vec(), vec![0.0, 0.05]).unwrap();
+    for (label, backend) in common::backends() {
+        let peaks = backend
+            .compute(
+                std::slice::from_ref(&rec),
+                &grid,
+                &ResponseOptions::default(),
+            )
+            .unwrap()
+            .remove(0)
+            .unwrap();
+        for p in spectra::from_peaks(&grid, &peaks) {
+            let w = 2.0 * std::f64::consts::PI / p.period_s;
+            assert!((p.psv_mps - w * p.sd_m).abs() <= 1e-15 * p.psv_mps);
+            assert!((p.psa_mps2 - w * w * p.sd_m).abs() <= 1e-15 * p.psa_mps2);
+            if p.damping == 0.0 {
+                // Same sample maximizes |u| and |ω²u|: equal up to the rounding of one product.
+                assert!(
+                    (p.sa_mps2 / p.psa_mps2 - 1.0).abs() < 1e-12,
+                    "[{label}] {} T = {} s, damping 0: SA {} vs PSA {}",
+                    rec.id,
+                    p.period_s,
+                    p.sa_mps2,
+                    p.psa_mps2
+                );
+            }
+        }
+    }
+}
+
+/// Short and long period limits. T → 0: a stiff oscillator follows the ground, PSA → PGA;
+/// at T = dt/20 the lag is ~2ξ/ω of a step, well under 0.5 % here. T → ∞: a flexible
+/// oscillator stays put while the ground moves, u → −d_g, so SD → PGD and SV → PGV (both of the
+/// piecewise-linear record, no baseline correction). At T = 1e5 s the spring and damper
+/// terms (ω·t)² and 2ξωt over a 20 s record are below 1e-4.
+#[test]
+fn period_limits_pga_pgv_pgd() {
+    for file in [
+        "records/peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2",
+        "records/csv/elcentro_chopra.csv",
+    ] {
+        let rec = common::read(file).remove(0);
+        let pga = rec.pga_mps2();
+        let (pgv, pgd) = ground_peaks(&rec.accel_mps2, rec.dt_s);
+        let grid = OscillatorGrid::new(vec![rec.dt_s / 20.0, 1e5], vec![0.05]).unwrap();
+        for (label, backend) in common::backends() {
+            let peaks = backend
+                .compute(
+                    std::slice::from_ref(&rec),
+                    &grid,
+                    &ResponseOptions::default(),
+                )
+                .unwrap()
+                .remove(0)
+                .unwrap();
+            let pts = spectra::from_peaks(&grid, &peaks);
+            let short = pts[0];
+            assert!(
+                (short.psa_mps2 / pga - 1.0).abs() < 5e-3,
+                "[{label}] {} T = {} s: PSA {} vs PGA {pga}",
+                rec.id,
+                short.period_s,
+                short.psa_mps2
+            );
+            let long = pts[1];
+            assert!(
+                (long.sd_m / pgd - 1.0).abs() < 1e-3,
+                "[{label}] {}: SD(T=1e5) {} vs PGD {pgd}",
+                rec.id,
+                long.sd_m
+            );
+            // SV is read at samples; PGV includes extrema between samples: ≤ 1e-3 apart.
+            assert!(
+                (long.sv_mps / pgv - 1.0).abs() < 1e-3,
+                "[{label}] {}: SV(T=1e5) {} vs PGV {pgv}",
+                rec.id,
+                long.sv_mps
+            );
+        }
+    }
+}
+
+/// Sub-stepped Newmark (both variants) within 0.5 % of the exact method at 5 % damping for
+/// every NGA-West2 period T ≥ 0.05 s on a real record (dt = 0.02 s, so the auto rule takes
+/// up to 20 sub-steps a sample).
+#[test]
+fn newmark_substepped_within_half_percent_of_exact() {
+    let rec = common::read("records/peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2").remove(0);
+    let periods: Vec<f64> = NGA_WEST2_PERIODS_S
+        .iter()
+        .copied()
+        .filter(|&t| t >= 0.05)
+        .collect();
+    let grid = OscillatorGrid::new(periods, vec![0.05]).unwrap();
+    let exact = response::reference::record_peaks(&rec, &grid, &ResponseOptions::default());
+    for method in [Method::NewmarkAverage, Method::NewmarkLinear] {
+        let opts = ResponseOptions {
+            method,
+            ..Default::default()
+        };
+        let nm = CpuBackend
+            .compute(std::slice::from_ref(&rec), &grid, &opts)
+            .unwrap()
+            .remove(0)
+            .unwrap();
+        let mut worst = 0.0_f64;
+        for (i, (a, b)) in nm.iter().zip(&exact).enumerate() {
+            let o = grid.oscillator(i);
+            for (x, y, what) in [
+                (a.sd_m, b.sd_m, "SD"),
+                (a.sv_mps, b.sv_mps, "SV"),
+                (a.sa_mps2, b.sa_mps2, "SA"),
+            ] {
+                let rel = (x / y - 1.0).abs();
+                worst = worst.max(rel);
+                assert!(
+                    rel < 5e-3,
+                    "{method} {} T = {} s, 5 %: {what} {x} vs exact {y}",
+                    rec.id,
+                    o.period_s
+                );
+            }
+        }
+        eprintln!(
+            "{method}: worst difference from exact for T >= 0.05 s: {:.4} %",
+            worst * 100.0
+        );
+    }
+}
+
+/// The free-vibration tail only ever raises peaks, and a zero tail changes nothing.
+#[test]
+fn tail_never_lowers_peaks() {
+    let rec = common::read("records/csv/elcentro_chopra.csv").remove(0);
+    let grid = OscillatorGrid::new(NGA_WEST2_PERIODS_S.to_vec(), vec![0.02]).unwrap();
+    let plain = CpuBackend
+        .compute(
+            std::slice::from_ref(&rec),
+            &grid,
+            &ResponseOptions::default(),
+        )
+        .unwrap()
+        .remove(0)
+        .unwrap();
+    let tailed = CpuBackend
+        .compute(
+            std::slice::from_ref(&rec),
+            &grid,
+            &ResponseOptions {
+                tail_s: 20.0,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+        .remove(0)
+        .unwrap();
+    let mut raised = 0;
+    for (a, b) in plain.iter().zip(&tailed) {
+        assert!(b.sd_m >= a.sd_m);
+        if b.sd_m > a.sd_m * 1.001 {
+            raised += 1;
+        }
+    }
+    // numerics.md: up to +5.75 % on this record at 2 %; long periods must show it.
+    assert!(raised > 5, "a 20 s tail raised only {raised} periods' SD");
+}
