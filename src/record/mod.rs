@@ -131,7 +131,10 @@ impl Record {
             return Err(ReadError::new(
                 &self.source,
                 None,
-                format!("time step dt = {} s: it must be a positive number", self.dt_s),
+                format!(
+                    "time step dt = {} s: it must be a positive number",
+                    self.dt_s
+                ),
             ));
         }
         if self.accel_mps2.len() < 2 {
@@ -148,7 +151,11 @@ impl Record {
             return Err(ReadError::new(
                 &self.source,
                 None,
-                format!("sample {} is {}: values must be finite", i + 1, self.accel_mps2[i]),
+                format!(
+                    "sample {} is {}: values must be finite",
+                    i + 1,
+                    self.accel_mps2[i]
+                ),
             ));
         }
         Ok(())
@@ -229,7 +236,9 @@ pub fn sniff(text: &str) -> Option<Format> {
 pub fn read_file(path: &Path, opts: &ReadOptions) -> FileOutcome {
     let bytes = match std::fs::read(path) {
         Ok(b) => b,
-        Err(e) => return FileOutcome::Failed(ReadError::new(path, None, format!("cannot read: {e}"))),
+        Err(e) => {
+            return FileOutcome::Failed(ReadError::new(path, None, format!("cannot read: {e}")));
+        }
     };
     if bytes.iter().all(|b| b.is_ascii_whitespace()) {
         return FileOutcome::Failed(ReadError::new(path, None, "file is empty"));
@@ -343,7 +352,9 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), ReadError> {
 /// record and not worth a "skipped" line.
 fn is_known_non_record(p: &Path) -> bool {
     matches!(
-        p.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).as_deref(),
+        p.extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+            .as_deref(),
         Some("md") | Some("json") | Some("gz") | Some("zip")
     )
 }
@@ -372,6 +383,247 @@ pub fn fixed_width_fields(line: &str, width: usize) -> impl Iterator<Item = &str
         let end = (start + width).min(line.len());
         line.get(start..end).unwrap_or("")
     })
+}
+
+/// Parse one numeric field that sits on 1-based line `line`: it must be a number and finite.
+/// `what` names the value in messages ("acceleration value", "real-header #62").
+pub fn parse_value(path: &Path, line: usize, field: &str, what: &str) -> Result<f64, ReadError> {
+    match parse_fortran_f64(field) {
+        None => Err(ReadError::new(
+            path,
+            Some(line),
+            format!("{what} is blank where a number was expected"),
+        )),
+        Some(Err(e)) => Err(ReadError::new(
+            path,
+            Some(line),
+            format!("{what}: {e}; the line must hold numbers only"),
+        )),
+        Some(Ok(v)) if !v.is_finite() => Err(ReadError::new(
+            path,
+            Some(line),
+            format!(
+                "{what} is {}: every value must be a finite number",
+                field.trim()
+            ),
+        )),
+        Some(Ok(v)) => Ok(v),
+    }
+}
+
+/// Layout of a Fortran edit descriptor such as `(8f10.6)`: `per_line` fields of `width`
+/// characters on each full line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FixedLayout {
+    pub per_line: usize,
+    pub width: usize,
+}
+
+/// Parse the layout out of a Fortran format as record headers state it: `(8f10.6)`,
+/// `Format=(1E15.6)`, `(10I8)`, `(1p5e15.7)`, `5(es14.7e1)`. `None` when there is no
+/// recognizable descriptor.
+pub fn parse_fortran_format(s: &str) -> Option<FixedLayout> {
+    // "units=cm/sec2(04),Format=(1E15.6)": the format is what follows "Format".
+    let s = match s.to_ascii_lowercase().rfind("format") {
+        Some(p) => &s[p..],
+        None => s,
+    };
+    let open = s.find('(')?;
+    let close = s.rfind(')')?;
+    if close <= open {
+        return None;
+    }
+    // A repeat count can sit outside the parentheses: "5(es14.7e1)".
+    let outer_repeat: String = {
+        let before = s[..open].trim_end();
+        let k = before
+            .chars()
+            .rev()
+            .take_while(|c| c.is_ascii_digit())
+            .count();
+        before[before.len() - k..].to_string()
+    };
+    let inner: String = outer_repeat
+        .chars()
+        .chain(s[open + 1..close].chars())
+        .filter(|c| !matches!(c, '(' | ')' | ' ' | ','))
+        .collect::<String>()
+        .to_ascii_lowercase();
+    let mut rest = inner.as_str();
+    // A leading scale factor ("1p") only moves the decimal point.
+    if let Some(p) = rest.find('p')
+        && rest[..p].chars().all(|c| c.is_ascii_digit() || c == '-')
+    {
+        rest = &rest[p + 1..];
+    }
+    let digits = |t: &str| t.chars().take_while(|c| c.is_ascii_digit()).count();
+    let n = digits(rest);
+    let per_line = if n == 0 { 1 } else { rest[..n].parse().ok()? };
+    rest = &rest[n..];
+    let letters = rest.chars().take_while(|c| c.is_ascii_alphabetic()).count();
+    if letters == 0 || !matches!(rest.as_bytes()[0], b'e' | b'f' | b'i' | b'd' | b'g') {
+        return None;
+    }
+    rest = &rest[letters..];
+    let w = digits(rest);
+    let width: usize = rest[..w].parse().ok()?;
+    (per_line > 0 && width > 0).then_some(FixedLayout { per_line, width })
+}
+
+/// Read `n` values written in fixed-width fields (`layout`), starting at 0-based line index
+/// `start` of `lines`. Every line holds `layout.per_line` values except the block's last one,
+/// which holds the rest. Fields are split by column, never by whitespace, because Fortran
+/// values can touch (`1.1365572E-02-5.7981615E-03`). Returns the values and the index of the
+/// first line after the block. `what` names the block in messages ("acceleration data").
+pub fn read_fixed_block(
+    path: &Path,
+    lines: &[&str],
+    start: usize,
+    n: usize,
+    layout: FixedLayout,
+    what: &str,
+) -> Result<(Vec<f64>, usize), ReadError> {
+    let FixedLayout { per_line, width } = layout;
+    let mut values = Vec::with_capacity(n);
+    let mut idx = start;
+    while values.len() < n {
+        let Some(line) = lines.get(idx) else {
+            return Err(ReadError::new(
+                path,
+                Some(lines.len().max(1)),
+                format!(
+                    "file ends after {} of the {n} {what} values the header announces: \
+                     the file is truncated (download it again) or the header count is wrong",
+                    values.len()
+                ),
+            ));
+        };
+        let line_no = idx + 1;
+        if is_text_line(line) {
+            return Err(ReadError::new(
+                path,
+                Some(line_no),
+                format!(
+                    "{what} stops after {} of the {n} values the header announces (this line \
+                     is text): data are missing or the header count is wrong",
+                    values.len()
+                ),
+            ));
+        }
+        let expected = per_line.min(n - values.len());
+        let fields: Vec<&str> = fixed_width_fields(line, width).collect();
+        for k in 0..expected {
+            let field = fields.get(k).copied().unwrap_or("");
+            if field.trim().is_empty() {
+                return Err(ReadError::new(
+                    path,
+                    Some(line_no),
+                    format!(
+                        "{what}: this line holds {} value(s) where {expected} (format {per_line} \
+                         per line, {width} columns each) are needed to reach the {n} values the \
+                         header announces: the file is truncated or the header count is wrong",
+                        fields.iter().filter(|f| !f.trim().is_empty()).count()
+                    ),
+                ));
+            }
+            let what_k = format!(
+                "{what}, value {} (columns {}-{})",
+                values.len() + 1,
+                k * width + 1,
+                (k + 1) * width
+            );
+            values.push(parse_value(path, line_no, field, &what_k)?);
+        }
+        if fields.iter().skip(expected).any(|f| !f.trim().is_empty()) {
+            return Err(ReadError::new(
+                path,
+                Some(line_no),
+                format!(
+                    "{what}: more values than the {n} the header announces (this line should \
+                     hold {expected}): the header count is wrong or the line is not in the \
+                     stated format"
+                ),
+            ));
+        }
+        idx += 1;
+    }
+    Ok((values, idx))
+}
+
+/// A line of words rather than numbers: it holds a word of three or more letters that is not
+/// NaN/Inf (Fortran exponents have one letter, E or D). Marks where a data block ends.
+pub fn is_text_line(line: &str) -> bool {
+    line.split(|c: char| !c.is_ascii_alphabetic())
+        .filter(|w| w.len() >= 3)
+        .any(|w| !matches!(w.to_ascii_lowercase().as_str(), "nan" | "inf" | "infinity"))
+}
+
+/// Read whitespace-separated values from line index `start` to the end of `lines` (blank
+/// lines allowed). With `expected`, the count must match exactly: extra values are reported
+/// at the line where the first one sits, missing ones as a truncated file.
+pub fn read_free_values(
+    path: &Path,
+    lines: &[&str],
+    start: usize,
+    expected: Option<usize>,
+    what: &str,
+) -> Result<Vec<f64>, ReadError> {
+    let mut values = Vec::with_capacity(expected.unwrap_or(0));
+    for (idx, line) in lines.iter().enumerate().skip(start) {
+        for tok in line.split_whitespace() {
+            if let Some(n) = expected
+                && values.len() == n
+            {
+                return Err(ReadError::new(
+                    path,
+                    Some(idx + 1),
+                    format!(
+                        "{what}: the header announces {n} values but the file has more \
+                             (value {} is on this line): fix the header count or remove the \
+                             extra values",
+                        n + 1
+                    ),
+                ));
+            }
+            let what_k = format!("{what}, value {}", values.len() + 1);
+            values.push(parse_value(path, idx + 1, tok, &what_k)?);
+        }
+    }
+    if let Some(n) = expected
+        && values.len() < n
+    {
+        return Err(ReadError::new(
+            path,
+            Some(lines.len().max(1)),
+            format!(
+                "file ends after {} of the {n} {what} values the header announces: the \
+                     file is truncated (download it again) or the header count is wrong",
+                values.len()
+            ),
+        ));
+    }
+    Ok(values)
+}
+
+/// The number that follows `key` in `hay` (case-insensitive), skipping blanks, `=` and `:`:
+/// `number_after("NPTS=   5372, DT=", "npts") == Some(5372.0)`, `"200Hz"` gives 200.
+pub fn number_after(hay: &str, key: &str) -> Option<f64> {
+    let pos = hay.to_ascii_lowercase().find(&key.to_ascii_lowercase())?;
+    let rest = hay[pos + key.len()..].trim_start_matches([' ', '\t', '=', ':']);
+    leading_number(rest)
+}
+
+/// The longest prefix of `s` that parses as a number (`".0100 SEC"` gives 0.01).
+pub fn leading_number(s: &str) -> Option<f64> {
+    let s = s.trim_start();
+    let end = s
+        .char_indices()
+        .find(|(_, c)| !(c.is_ascii_digit() || matches!(c, '.' | '+' | '-' | 'e' | 'E')))
+        .map_or(s.len(), |(i, _)| i);
+    (1..=end)
+        .rev()
+        .find_map(|k| s[..k].parse::<f64>().ok())
+        .filter(|v| v.is_finite())
 }
 
 #[cfg(test)]
@@ -411,5 +663,100 @@ mod tests {
         assert_eq!(parse_fortran_f64("1.5D+01").unwrap().unwrap(), 15.0);
         assert!(parse_fortran_f64("    ").is_none());
         assert!(parse_fortran_f64("abc").unwrap().is_err());
+    }
+
+    #[test]
+    fn fortran_formats_parse() {
+        let l = |per_line, width| Some(FixedLayout { per_line, width });
+        assert_eq!(parse_fortran_format("(8f10.6)"), l(8, 10));
+        assert_eq!(parse_fortran_format("Format= (10I8)"), l(10, 8));
+        assert_eq!(
+            parse_fortran_format("units=cm/sec2(04),Format=(1E15.6)"),
+            l(1, 15)
+        );
+        assert_eq!(parse_fortran_format("(1p5e15.7)"), l(5, 15));
+        assert_eq!(parse_fortran_format("5(es14.7e1)"), l(5, 14));
+        assert_eq!(parse_fortran_format("(E15.6)"), l(1, 15));
+        assert_eq!(parse_fortran_format("no format here"), None);
+    }
+
+    #[test]
+    fn fixed_block_reads_across_lines_and_reports_lines() {
+        let p = Path::new("f");
+        let lines = ["header", " 1.0E+00-2.0E+00", " 3.0E+00", "next"];
+        let lay = FixedLayout {
+            per_line: 2,
+            width: 8,
+        };
+        let (v, next) = read_fixed_block(p, &lines, 1, 3, lay, "data").unwrap();
+        assert_eq!(v, vec![1.0, -2.0, 3.0]);
+        assert_eq!(next, 3);
+        // Four announced: line 3 is not the block's last line, so it must be full.
+        let e = read_fixed_block(p, &lines, 1, 4, lay, "data").unwrap_err();
+        assert_eq!(e.line, Some(3));
+        assert!(e.message.contains("holds 1 value(s) where 2"), "{e}");
+        // Three announced but the block stops after two: line 3 is text.
+        let short = ["header", " 1.0E+00-2.0E+00", "next"];
+        let e = read_fixed_block(p, &short, 1, 3, lay, "data").unwrap_err();
+        assert_eq!(e.line, Some(3));
+        assert!(e.message.contains("after 2 of the 3"), "{e}");
+        // Announced 1: the rest of line 2 is extra.
+        let e = read_fixed_block(p, &lines, 1, 1, lay, "data").unwrap_err();
+        assert_eq!(e.line, Some(2));
+        // Runs off the end of the file.
+        let e = read_fixed_block(p, &lines[..3], 1, 4, lay, "data").unwrap_err();
+        assert!(e.message.contains("truncated"), "{e}");
+        let bad = [" 1.0E+00     NaN"];
+        let e = read_fixed_block(p, &bad, 0, 2, lay, "data").unwrap_err();
+        assert_eq!(e.line, Some(1));
+        assert!(e.message.contains("finite"), "{e}");
+    }
+
+    #[test]
+    fn free_values_count_exactly() {
+        let p = Path::new("f");
+        let lines = ["h", "1 2 3", "", "4"];
+        assert_eq!(
+            read_free_values(p, &lines, 1, Some(4), "x").unwrap(),
+            vec![1.0, 2.0, 3.0, 4.0]
+        );
+        assert_eq!(
+            read_free_values(p, &lines, 1, Some(3), "x")
+                .unwrap_err()
+                .line,
+            Some(4)
+        );
+        let e = read_free_values(p, &lines, 1, Some(5), "x").unwrap_err();
+        assert!(e.message.contains("truncated"), "{e}");
+        assert_eq!(
+            read_free_values(p, &["1 2x"], 0, None, "x")
+                .unwrap_err()
+                .line,
+            Some(1)
+        );
+    }
+
+    #[test]
+    fn numbers_after_keys() {
+        assert_eq!(
+            number_after("NPTS=   5372, DT=   .0100 SEC,", "npts"),
+            Some(5372.0)
+        );
+        assert_eq!(
+            number_after("NPTS=   5372, DT=   .0100 SEC,", "DT"),
+            Some(0.01)
+        );
+        assert_eq!(
+            number_after("Sampling Freq(Hz) 200Hz", "Freq(Hz)"),
+            Some(200.0)
+        );
+        assert_eq!(
+            number_after("Max =   -6.852 cm/sec2", "Max ="),
+            Some(-6.852)
+        );
+        assert_eq!(number_after("nothing", "DT"), None);
+        assert!(is_text_line("End-of-data for ChanBNZ acceleration"));
+        assert!(is_text_line("  7500 points of veloc data"));
+        assert!(!is_text_line(" 1.0E+00  NaN  -inf"));
     }
 }
