@@ -133,7 +133,7 @@ fn boore_cat_rows() -> Vec<BooreRow> {
 }
 
 /// Boore's smc2psa_rot (exact piecewise-linear integration) for the CAT pair at 5 %: PSA and
-/// SA within 0.3 % at every period. It prints 7 significant digits, so rounding is not a limit.
+/// SA within 0.3 % at every period, and within 0.01 % where the printed period is exact.
 #[test]
 fn boore_smc2psa_cat_pair_psa_and_sa_within_0_3_percent() {
     let rows = boore_cat_rows();
@@ -166,8 +166,16 @@ fn boore_smc2psa_cat_pair_psa_and_sa_within_0_3_percent() {
                 let rel_sa = (sa_gal / row.aa_gal[c] - 1.0).abs();
                 worst_psa = worst_psa.max(rel_psa);
                 worst_sa = worst_sa.max(rel_sa);
+                // Periods printed with at most 3 decimals are exact; others are rounded
+                // reciprocals (0.0667 for 1/15 s), off the period Boore used by up to 0.05 %,
+                // which moves PSA by up to ~0.3 % on this record. The exact ones must agree to
+                // 0.01 % (seen: up to 0.0061 %, at T = 1.7 s); the rest to the
+                // issue's 0.3 %.
+                let exact_period =
+                    ((p.period_s * 1000.0).round() - p.period_s * 1000.0).abs() < 1e-9;
+                let tol = if exact_period { 1e-4 } else { 3e-3 };
                 assert!(
-                    rel_psa <= 3e-3 && rel_sa <= 3e-3,
+                    rel_psa <= tol && rel_sa <= tol,
                     "[{label}] {} T = {} s, 5 %: PSA {psa_gal} vs Boore {} gal; SA {sa_gal} vs Boore {} gal",
                     rec.id,
                     p.period_s,

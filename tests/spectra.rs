@@ -81,9 +81,10 @@ fn undamped_sa_equals_psa_and_pseudo_relations() {
 
 /// Short and long period limits. T → 0: a stiff oscillator follows the ground, PSA → PGA;
 /// at T = dt/20 the lag is ~2ξ/ω of a step, well under 0.5 % here. T → ∞: a flexible
-/// oscillator stays put while the ground moves, u → −d_g, so SD → PGD and SV → PGV (both of the
-/// piecewise-linear record, no baseline correction). At T = 1e5 s the spring and damper
-/// terms (ω·t)² and 2ξωt over a 20 s record are below 1e-4.
+/// oscillator stays put while the ground moves, u → −d_g, so SD → PGD and SV → PGV, both of
+/// the piecewise-linear record read at its samples, with no baseline correction, integrated
+/// here independently (trapezoid for v, v·dt + (2a₀ + a₁)dt²/6 for d). At T = 1e5 s the spring
+/// and damper terms (ωt)² and 2ξωt over a 30 s record are below 1e-4.
 #[test]
 fn period_limits_pga_pgv_pgd() {
     for file in [
@@ -92,7 +93,15 @@ fn period_limits_pga_pgv_pgd() {
     ] {
         let rec = common::read(file).remove(0);
         let pga = rec.pga_mps2();
-        let (pgv, pgd) = ground_peaks(&rec.accel_mps2, rec.dt_s);
+        let (mut v, mut d, mut pgv, mut pgd) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
+        for w in rec.accel_mps2.windows(2) {
+            d += v * rec.dt_s + (2.0 * w[0] + w[1]) * rec.dt_s * rec.dt_s / 6.0;
+            v += 0.5 * (w[0] + w[1]) * rec.dt_s;
+            pgv = pgv.max(v.abs());
+            pgd = pgd.max(d.abs());
+        }
+        // records.csv's exact PGD is read at samples too, so it must agree to rounding.
+        assert!((ground_peaks(&rec.accel_mps2, rec.dt_s).1 / pgd - 1.0).abs() < 1e-12);
         let grid = OscillatorGrid::new(vec![rec.dt_s / 20.0, 1e5], vec![0.05]).unwrap();
         for (label, backend) in common::backends() {
             let peaks = backend
@@ -115,14 +124,13 @@ fn period_limits_pga_pgv_pgd() {
             );
             let long = pts[1];
             assert!(
-                (long.sd_m / pgd - 1.0).abs() < 1e-3,
+                (long.sd_m / pgd - 1.0).abs() < 1e-4,
                 "[{label}] {}: SD(T=1e5) {} vs PGD {pgd}",
                 rec.id,
                 long.sd_m
             );
-            // SV is read at samples; PGV includes extrema between samples: ≤ 1e-3 apart.
             assert!(
-                (long.sv_mps / pgv - 1.0).abs() < 1e-3,
+                (long.sv_mps / pgv - 1.0).abs() < 1e-4,
                 "[{label}] {}: SV(T=1e5) {} vs PGV {pgv}",
                 rec.id,
                 long.sv_mps
@@ -133,7 +141,7 @@ fn period_limits_pga_pgv_pgd() {
 
 /// Sub-stepped Newmark (both variants) within 0.5 % of the exact method at 5 % damping for
 /// every NGA-West2 period T ≥ 0.05 s on a real record (dt = 0.02 s, so the auto rule takes
-/// up to 20 sub-steps a sample).
+/// 4 to 40 sub-steps a sample).
 #[test]
 fn newmark_substepped_within_half_percent_of_exact() {
     let rec = common::read("records/peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2").remove(0);
@@ -179,39 +187,55 @@ fn newmark_substepped_within_half_percent_of_exact() {
     }
 }
 
-/// The free-vibration tail only ever raises peaks, and a zero tail changes nothing.
+/// The free-vibration tail only ever raises peaks, and by percents on this record:
+/// numerics.md reports up to +5.75 % for the 0.02 s El Centro at 2 %; on a 400-period grid
+/// 0.1–20 s and a 20 s tail we measured +3.7 % at T ≈ 5.8 s and +3.6 % at T ≈ 14 s.
 #[test]
 fn tail_never_lowers_peaks() {
     let rec = common::read("records/csv/elcentro_chopra.csv").remove(0);
-    let grid = OscillatorGrid::new(NGA_WEST2_PERIODS_S.to_vec(), vec![0.02]).unwrap();
-    let plain = CpuBackend
-        .compute(
-            std::slice::from_ref(&rec),
-            &grid,
-            &ResponseOptions::default(),
-        )
-        .unwrap()
-        .remove(0)
-        .unwrap();
-    let tailed = CpuBackend
-        .compute(
-            std::slice::from_ref(&rec),
-            &grid,
-            &ResponseOptions {
-                tail_s: 20.0,
-                ..Default::default()
-            },
-        )
-        .unwrap()
-        .remove(0)
-        .unwrap();
-    let mut raised = 0;
-    for (a, b) in plain.iter().zip(&tailed) {
-        assert!(b.sd_m >= a.sd_m);
-        if b.sd_m > a.sd_m * 1.001 {
-            raised += 1;
+    let grid = OscillatorGrid::new(
+        quakespec::grid::parse_periods("log:0.1:20:400").unwrap(),
+        vec![0.02],
+    )
+    .unwrap();
+    for (label, backend) in common::backends() {
+        let plain = backend
+            .compute(
+                std::slice::from_ref(&rec),
+                &grid,
+                &ResponseOptions::default(),
+            )
+            .unwrap()
+            .remove(0)
+            .unwrap();
+        let tailed = backend
+            .compute(
+                std::slice::from_ref(&rec),
+                &grid,
+                &ResponseOptions {
+                    tail_s: 20.0,
+                    ..Default::default()
+                },
+            )
+            .unwrap()
+            .remove(0)
+            .unwrap();
+        let mut most = (0.0_f64, 0.0_f64);
+        for (i, (a, b)) in plain.iter().zip(&tailed).enumerate() {
+            assert!(
+                b.sd_m >= a.sd_m,
+                "[{label}] T = {} s: tail lowered SD",
+                grid.periods_s[i]
+            );
+            if b.sd_m / a.sd_m - 1.0 > most.1 {
+                most = (grid.periods_s[i], b.sd_m / a.sd_m - 1.0);
+            }
         }
+        assert!(
+            most.1 > 0.03 && (5.0..7.0).contains(&most.0),
+            "[{label}] largest raise {:.3} % at T = {} s",
+            most.1 * 100.0,
+            most.0
+        );
     }
-    // numerics.md: up to +5.75 % on this record at 2 %; long periods must show it.
-    assert!(raised > 5, "a 20 s tail raised only {raised} periods' SD");
 }

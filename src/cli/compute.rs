@@ -41,7 +41,7 @@ pub struct ComputeArgs {
     /// Integration method: exact, newmark-average, newmark-linear.
     #[arg(long, default_value = "exact")]
     pub method: Method,
-    /// Newmark sub-steps per record step: auto (at least 50 per oscillator period) or a number.
+    /// Newmark sub-steps per record step: auto (at least 100 per oscillator period and 4 per sample) or a number.
     #[arg(long, default_value = "auto")]
     pub substeps: String,
     /// Length unit of the SD/SV/PSV/PGV/PGD columns: m, cm, mm, in, ft.
@@ -49,13 +49,13 @@ pub struct ComputeArgs {
     pub length_unit: LengthUnit,
     /// Free-vibration tail (zero input) after the record, seconds. Default 0: peaks over the
     /// record length only (PEER's convention).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub tail: f64,
     /// Skip format sniffing: peer-at2, cosmos-v2, csmip-v2, smc, knet, text2, text1.
     #[arg(long)]
     pub format: Option<Format>,
     /// Time step (s) of single-column text files.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub dt: Option<f64>,
     /// Units of text files whose header does not state them: g, gal (cm/s2), m/s2, ...
     #[arg(long)]

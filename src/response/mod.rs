@@ -73,7 +73,7 @@ impl FromStr for Method {
 /// Sub-steps per record step for the Newmark methods (`--substeps`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Substeps {
-    /// [`newmark::auto_substeps`]: h ≤ T/50.
+    /// [`newmark::auto_substeps`]: h ≤ T/100 and h ≤ dt/4.
     #[default]
     Auto,
     Fixed(u32),

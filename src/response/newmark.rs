@@ -4,10 +4,19 @@
 //! samples only, so both methods answer the same question and differ only by Newmark's
 //! discretization error.
 //!
-//! Sub-step rule (`--substeps auto`): h = dt/n with n = ⌈50·dt/T⌉, i.e. at least 50
-//! sub-steps per oscillator period. Average acceleration lengthens the period by
-//! ΔT/T ≈ π²/12·(h/T)² (Chopra eq. 5.5.2 region, Fig. 5.5.2) = 0.033 % at h = T/50, which
-//! keeps peak errors under 0.5 % at 5 % damping for T ≥ 0.05 s (tested on a sample record).
+//! Sub-step rule (`--substeps auto`): h = dt/n with n = max(⌈100·dt/T⌉, 4), i.e. at least
+//! 100 sub-steps per oscillator period and at least 4 per record sample. Two errors set it:
+//! - Newmark's own period error (average acceleration lengthens the period by
+//!   ΔT/T ≈ (ω h)²/12, Chopra §5.5): measured on SYL090 (dt 0.02 s, 5 %), 50 steps a
+//!   period left 0.68 % in SV, 100 left 0.17 %.
+//! - Newmark treats the relative acceleration, and so the ground acceleration, as constant
+//!   at its step average, where the exact method integrates the straight line: a flexible
+//!   oscillator's u then drifts by ≈ a_g·h²/12 from the exact one. On SYL090 at h = dt =
+//!   0.02 s that was 0.49 % of SD for every T ≥ 4 s; h = dt/4 cuts it 16-fold.
+//!
+//! Together they keep both Newmark variants within 0.5 % of the exact method at 5 % damping
+//! for T ≥ 0.05 s (tests/spectra.rs checks it on a sample record).
+//!
 //! Linear acceleration is stable only for h/T < √3/π ≈ 0.551 (Chopra eq. 5.5.1): a fixed
 //! `--substeps` that breaks this is refused.
 
@@ -18,14 +27,17 @@ use crate::grid::{Oscillator, OscillatorGrid};
 use crate::record::Record;
 
 /// Sub-steps per oscillator period that `--substeps auto` guarantees.
-pub const AUTO_STEPS_PER_PERIOD: f64 = 50.0;
+pub const AUTO_STEPS_PER_PERIOD: f64 = 100.0;
+
+/// Sub-steps per record sample that `--substeps auto` guarantees (see the module docs).
+pub const AUTO_MIN_SUBSTEPS: u32 = 4;
 
 /// Stability limit of linear acceleration, h/T < √3/π (Chopra eq. 5.5.1).
 pub const LINEAR_STABILITY_LIMIT: f64 = 0.551_328_895_421_792_1;
 
 /// Sub-steps per record step for period `period_s` under the auto rule.
 pub fn auto_substeps(dt_s: f64, period_s: f64) -> u32 {
-    ((AUTO_STEPS_PER_PERIOD * dt_s / period_s).ceil() as u32).max(1)
+    ((AUTO_STEPS_PER_PERIOD * dt_s / period_s).ceil() as u32).max(AUTO_MIN_SUBSTEPS)
 }
 
 fn gamma_beta(method: Method) -> (f64, f64) {
@@ -150,7 +162,7 @@ mod tests {
             .unwrap()
             .sd_m;
         let n = auto_substeps(dt, osc.period_s);
-        assert_eq!(n, 10);
+        assert_eq!(n, 20);
         let fine = oscillator_peaks(Method::NewmarkAverage, osc, dt, n, &accel)
             .unwrap()
             .sd_m;
