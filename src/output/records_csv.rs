@@ -59,7 +59,8 @@ impl RecordsWriter {
             csv_field(r.component.as_deref().unwrap_or("")),
             r.npts().to_string(),
             fmt_f64(r.dt_s),
-            fmt_f64(r.duration_s()),
+            // (npts − 1)·dt carries binary noise (127.99000000000001): nanoseconds suffice.
+            fmt_f64((r.duration_s() * 1e9).round() / 1e9),
             fmt_f64(r.pga_mps2() / G_MPS2),
             fmt_f64(self.unit.from_m(pgv)),
             fmt_f64(self.unit.from_m(pgd)),
