@@ -89,7 +89,7 @@ mod tests {
     fn free_vibration_textbook_example_3_7() {
         let m: f64 = 10.0 / 386.4;
         let k: f64 = 20.0;
-        let w: f64 = (k / m as f64).sqrt();
+        let w: f64 = (k / m).sqrt();
         assert!((w - 27.8).abs() < 0.05, "ω = {w}");
         let t = 2.0 * PI / w;
         let ratio: f64 = 1.18;
