@@ -4,10 +4,12 @@
 //! - [`reference`]: slow, serial, obviously correct f64 (the root of trust).
 //! - [`cpu`]: the fast CPU backend (rayon across records and oscillators, many oscillators
 //!   per inner loop so the compiler vectorizes across them).
+//! - [`gpu`]: the wgpu backend (one WGSL kernel, f32 or f64) and its plain-Rust mirror.
 //! - [`newmark`]: the textbook's Newmark methods, sub-stepped.
 
 pub mod coefficients;
 pub mod cpu;
+pub mod gpu;
 pub mod newmark;
 pub mod reference;
 

@@ -1,0 +1,940 @@
+//! The GPU backend: every (record, period, damping) oscillator of a batch integrated in
+//! parallel by one WGSL compute kernel (shaders/oscillator.wgsl) through wgpu.
+//!
+//! - [`layout`]: the structs that cross to the GPU and the packing of a batch into them
+//!   (all records of a batch in one samples buffer, a span table, an oscillator table).
+//! - [`mirror`]: the f32 kernel in plain Rust, for tests on machines with no adapter.
+//!
+//! Per batch: the host computes every oscillator's coefficients in f64
+//! ([`coefficients::exact`](crate::response::coefficients::exact)), rounds them to the
+//! kernel's precision (A − I, the increment form: ../shared/numerics.md), uploads, then
+//! advances the time loop in chunks of `steps_per_dispatch` steps, one submission each, so
+//! that no dispatch runs long enough to trip a desktop GPU watchdog; the state and the
+//! running peaks stay in a storage buffer between chunks. Device, queue and pipeline are
+//! built once per [`GpuBackend`] and reused for every batch.
+//!
+//! Errors the GPU raises mid-batch (validation, out of memory, internal, device lost) are
+//! caught by error scopes and callbacks and come back as [`ResponseError::Gpu`], never as
+//! panics: `--backend auto` then falls back to the CPU.
+
+pub mod layout;
+pub mod mirror;
+
+use std::borrow::Cow;
+use std::fmt;
+use std::str::FromStr;
+use std::sync::{Arc, Mutex, mpsc};
+use std::time::{Duration, Instant};
+
+use self::layout::{BatchLimits, Packed, Params, Real};
+use crate::grid::{NGA_WEST2_PERIODS_S, OscillatorGrid};
+use crate::record::{Format, Record, RecordMeta};
+use crate::response::{
+    Backend, Method, RecordPeaks, ResponseError, ResponseOptions, oscillator_steps,
+};
+
+/// Invocations per workgroup. Defined here only: [`shader_source`] writes it into the
+/// kernel. 64 is a multiple of every vendor's SIMD width (32 NVIDIA, 64 AMD, 8–32 Intel)
+/// and far below the 256 invocations WebGPU guarantees.
+pub const WORKGROUP_SIZE: u32 = 64;
+
+/// Default chunk of the time loop. 4096 steps × 33 300 oscillators (100 records × the
+/// 333-oscillator NGA-West2 grid) is 1.4e8 oscillator-steps a dispatch: ~15 ms at 1e10/s on
+/// a modest integrated GPU, far from the 2 s Windows TDR watchdog; and one chunk covers a
+/// 40 s record at 0.01 s.
+pub const DEFAULT_STEPS_PER_DISPATCH: u32 = 4096;
+
+/// The kernel's source, before specialization ([`shader_source`]).
+pub const SHADER_TEMPLATE: &str = include_str!("../../../shaders/oscillator.wgsl");
+
+/// Environment variable that picks an adapter by (case-insensitive) name substring, e.g.
+/// `QUAKESPEC_GPU_ADAPTER=llvmpipe` forces the software rasterizer on a machine with a GPU.
+pub const ADAPTER_ENV: &str = "QUAKESPEC_GPU_ADAPTER";
+
+/// Floating-point precision of the kernel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Precision {
+    /// Everywhere; ~2e-6..6e-6 relative error against f64 (numerics.md).
+    #[default]
+    F32,
+    /// Where the adapter has SHADER_F64; agrees with the CPU's f64 to ~1e-13.
+    F64,
+}
+
+impl Precision {
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        }
+    }
+}
+
+impl fmt::Display for Precision {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Precision {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "f32" | "single" => Ok(Precision::F32),
+            "f64" | "double" => Ok(Precision::F64),
+            other => Err(format!("unknown precision '{other}': use f32 or f64")),
+        }
+    }
+}
+
+/// Why the GPU backend could not be set up.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GpuError {
+    #[error("no GPU adapter: {0}")]
+    NoAdapter(String),
+    #[error(
+        "adapter '{adapter}' ({device_type}) lacks SHADER_F64, which f64 precision needs; \
+         use f32 precision or the CPU backend"
+    )]
+    NoF64 {
+        adapter: String,
+        device_type: String,
+    },
+    #[error("adapter '{adapter}': cannot open a device: {message}")]
+    RequestDevice { adapter: String, message: String },
+    #[error("adapter '{adapter}': cannot build the {precision} kernel: {message}")]
+    Pipeline {
+        adapter: String,
+        precision: Precision,
+        message: String,
+    },
+    #[error(transparent)]
+    Response(#[from] ResponseError),
+}
+
+impl From<GpuError> for ResponseError {
+    fn from(e: GpuError) -> Self {
+        match e {
+            GpuError::Response(r) => r,
+            other => ResponseError::Gpu(other.to_string()),
+        }
+    }
+}
+
+/// What `quakespec bench` and `--backend auto` print about the adapter.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct AdapterSummary {
+    pub name: String,
+    /// "DiscreteGpu", "IntegratedGpu", "VirtualGpu", "Cpu" or "Other".
+    pub device_type: String,
+    /// "vulkan", "metal", "dx12", "gl", ...
+    pub backend: String,
+    pub has_f64: bool,
+}
+
+impl AdapterSummary {
+    fn of(adapter: &wgpu::Adapter) -> Self {
+        let info = adapter.get_info();
+        AdapterSummary {
+            name: info.name,
+            device_type: format!("{:?}", info.device_type),
+            backend: info.backend.to_str().to_string(),
+            has_f64: adapter.features().contains(wgpu::Features::SHADER_F64),
+        }
+    }
+}
+
+impl fmt::Display for AdapterSummary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} ({}, {}, {})",
+            self.name,
+            self.device_type,
+            self.backend,
+            if self.has_f64 { "f64" } else { "no f64" }
+        )
+    }
+}
+
+/// The adapter [`GpuBackend::new`] would pick, if any; starts no device.
+pub fn probe_adapter() -> Option<AdapterSummary> {
+    choose_adapter(&new_instance())
+        .ok()
+        .map(|a| AdapterSummary::of(&a))
+}
+
+fn new_instance() -> wgpu::Instance {
+    // From the environment, so WGPU_BACKEND and friends work as wgpu documents them.
+    wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
+}
+
+/// Preference among adapters: a discrete GPU first, then integrated, virtual, other, and a
+/// CPU/software rasterizer last; among equals, a native API over GL.
+fn adapter_rank(info: &wgpu::AdapterInfo) -> (u8, u8) {
+    let device = match info.device_type {
+        wgpu::DeviceType::DiscreteGpu => 4,
+        wgpu::DeviceType::IntegratedGpu => 3,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Other => 1,
+        wgpu::DeviceType::Cpu => 0,
+    };
+    let api = match info.backend {
+        wgpu::Backend::Vulkan | wgpu::Backend::Metal | wgpu::Backend::Dx12 => 1,
+        _ => 0,
+    };
+    (device, api)
+}
+
+fn choose_adapter(instance: &wgpu::Instance) -> Result<wgpu::Adapter, GpuError> {
+    let all = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+    let names: Vec<String> = all.iter().map(|a| a.get_info().name).collect();
+    let usable: Vec<wgpu::Adapter> = all
+        .into_iter()
+        .filter(|a| {
+            a.get_downlevel_capabilities()
+                .flags
+                .contains(wgpu::DownlevelFlags::COMPUTE_SHADERS)
+        })
+        .collect();
+    if let Ok(want) = std::env::var(ADAPTER_ENV) {
+        let want_l = want.to_ascii_lowercase();
+        return usable
+            .into_iter()
+            .find(|a| a.get_info().name.to_ascii_lowercase().contains(&want_l))
+            .ok_or_else(|| {
+                GpuError::NoAdapter(format!(
+                    "{ADAPTER_ENV}={want} matches no adapter with compute shaders (found: {})",
+                    if names.is_empty() {
+                        "none".to_string()
+                    } else {
+                        names.join("; ")
+                    }
+                ))
+            });
+    }
+    usable
+        .into_iter()
+        .max_by_key(|a| adapter_rank(&a.get_info()))
+        .ok_or_else(|| {
+            GpuError::NoAdapter(if names.is_empty() {
+                "wgpu found none (no GPU driver; on Linux, Mesa's lavapipe \
+                 (mesa-vulkan-drivers) gives a software one)"
+                    .to_string()
+            } else {
+                format!("none of [{}] has compute shaders", names.join("; "))
+            })
+        })
+}
+
+/// Whether an adapter with `features` can run the kernel at `precision`; the error names
+/// the adapter.
+pub fn check_precision(
+    adapter: &str,
+    device_type: &str,
+    features: wgpu::Features,
+    precision: Precision,
+) -> Result<(), GpuError> {
+    if precision == Precision::F64 && !features.contains(wgpu::Features::SHADER_F64) {
+        return Err(GpuError::NoF64 {
+            adapter: adapter.to_string(),
+            device_type: device_type.to_string(),
+        });
+    }
+    Ok(())
+}
+
+/// The kernel's WGSL for `precision`: the template with its element type and workgroup
+/// size written in.
+pub fn shader_source(precision: Precision) -> String {
+    let float = match precision {
+        Precision::F32 => <f32 as Real>::WGSL,
+        Precision::F64 => <f64 as Real>::WGSL,
+    };
+    SHADER_TEMPLATE
+        .replace("{{FLOAT}}", float)
+        .replace("{{WORKGROUP_SIZE}}", &WORKGROUP_SIZE.to_string())
+}
+
+/// Faults reported outside error scopes, shared with wgpu's callbacks.
+#[derive(Debug, Default)]
+struct FaultLog {
+    /// Set once by the device-lost callback; a lost device stays lost.
+    lost: Option<String>,
+    /// Errors raised where no scope of ours was open; reported once.
+    uncaptured: Vec<String>,
+}
+
+type Faults = Arc<Mutex<FaultLog>>;
+
+/// The wgpu backend. Cheap to share (`&GpuBackend` is `Sync`); build it once.
+pub struct GpuBackend {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    pipeline: wgpu::ComputePipeline,
+    bind_layout: wgpu::BindGroupLayout,
+    adapter: AdapterSummary,
+    precision: Precision,
+    limits: BatchLimits,
+    adapter_limits: BatchLimits,
+    steps_per_dispatch: u32,
+    faults: Faults,
+}
+
+impl fmt::Debug for GpuBackend {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("GpuBackend")
+            .field("adapter", &self.adapter)
+            .field("precision", &self.precision)
+            .field("limits", &self.limits)
+            .field("steps_per_dispatch", &self.steps_per_dispatch)
+            .finish()
+    }
+}
+
+/// One batch resident on the GPU.
+struct GpuBatch {
+    params: wgpu::Buffer,
+    states: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    n_osc: u32,
+    max_steps: u32,
+    owners: Vec<(usize, usize)>,
+}
+
+/// A whole set of records uploaded once, for timing the dispatches alone
+/// ([`GpuBackend::run_uploaded`]).
+pub struct Uploaded {
+    batches: Vec<GpuBatch>,
+    rigid: Vec<RecordPeaks>,
+    /// Oscillator-steps one run integrates ([`oscillator_steps`]).
+    pub oscillator_steps: u64,
+}
+
+impl GpuBackend {
+    /// Picks an adapter (discrete > integrated > virtual > software, or the one
+    /// [`ADAPTER_ENV`] names), opens a device with the adapter's own limits and builds the
+    /// kernel for `precision`.
+    pub fn new(precision: Precision) -> Result<Self, GpuError> {
+        let instance = new_instance();
+        let adapter = choose_adapter(&instance)?;
+        let summary = AdapterSummary::of(&adapter);
+        check_precision(
+            &summary.name,
+            &summary.device_type,
+            adapter.features(),
+            precision,
+        )?;
+        let required_features = match precision {
+            Precision::F32 => wgpu::Features::empty(),
+            Precision::F64 => wgpu::Features::SHADER_F64,
+        };
+        let alimits = adapter.limits();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("quakespec"),
+            required_features,
+            // The adapter's own limits: the default storage binding (128 MiB) is below what
+            // discrete GPUs offer, and batches are sized from these.
+            required_limits: alimits.clone(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|e| GpuError::RequestDevice {
+            adapter: summary.name.clone(),
+            message: e.to_string(),
+        })?;
+
+        let faults: Faults = Arc::default();
+        {
+            let f = faults.clone();
+            device.set_device_lost_callback(move |reason, msg| {
+                let detail = if msg.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {msg}")
+                };
+                lock(&f).lost = Some(format!("device lost ({reason:?}){detail}"));
+            });
+            let f = faults.clone();
+            // The default handler panics; an error outside our scopes must still come back
+            // as a ResponseError.
+            device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+                lock(&f).uncaptured.push(e.to_string());
+            }));
+        }
+
+        let limits = BatchLimits {
+            max_binding_bytes: alimits
+                .max_storage_buffer_binding_size
+                .min(alimits.max_buffer_size),
+            max_workgroups_per_dim: alimits.max_compute_workgroups_per_dimension,
+            workgroup_size: WORKGROUP_SIZE,
+        };
+        let (pipeline, bind_layout) = with_error_scopes(&device, || {
+            Ok(build_pipeline(&device, precision))
+        })
+        .map_err(|e| GpuError::Pipeline {
+            adapter: summary.name.clone(),
+            precision,
+            message: match e {
+                ResponseError::Gpu(m) => m,
+                other => other.to_string(),
+            },
+        })?;
+        Ok(GpuBackend {
+            device,
+            queue,
+            pipeline,
+            bind_layout,
+            adapter: summary,
+            precision,
+            limits,
+            adapter_limits: limits,
+            steps_per_dispatch: DEFAULT_STEPS_PER_DISPATCH,
+            faults,
+        })
+    }
+
+    /// Steps each dispatch advances (≥ 1): smaller for a slow GPU under a watchdog.
+    pub fn with_steps_per_dispatch(mut self, steps: u32) -> Self {
+        self.steps_per_dispatch = steps.max(1);
+        self
+    }
+
+    /// Smaller batches than the adapter allows (tests use this to force splitting and 2-D
+    /// dispatches); never larger than the adapter's limits.
+    pub fn with_batch_limits(mut self, limits: BatchLimits) -> Self {
+        let a = self.adapter_limits;
+        self.limits = BatchLimits {
+            max_binding_bytes: limits.max_binding_bytes.min(a.max_binding_bytes),
+            max_workgroups_per_dim: limits
+                .max_workgroups_per_dim
+                .clamp(1, a.max_workgroups_per_dim),
+            workgroup_size: WORKGROUP_SIZE,
+        };
+        self
+    }
+
+    pub fn batch_limits(&self) -> BatchLimits {
+        self.limits
+    }
+
+    pub fn steps_per_dispatch(&self) -> u32 {
+        self.steps_per_dispatch
+    }
+
+    pub fn precision(&self) -> Precision {
+        self.precision
+    }
+
+    pub fn adapter(&self) -> &AdapterSummary {
+        &self.adapter
+    }
+
+    /// Destroys the device, as a driver reset would; later calls return
+    /// [`ResponseError::Gpu`]. For tests of the error path.
+    #[doc(hidden)]
+    pub fn destroy_device(&self) {
+        self.device.destroy();
+    }
+
+    /// Packs and uploads every batch of `records`; nothing is dispatched yet.
+    pub fn upload(
+        &self,
+        records: &[Record],
+        grid: &OscillatorGrid,
+        opts: &ResponseOptions,
+    ) -> Result<Uploaded, ResponseError> {
+        check_method(opts)?;
+        self.checked(|| {
+            let rigid = mirror::rigid_filled(records, grid, opts.tail_s);
+            let batches = match self.precision {
+                Precision::F32 => self.upload_all::<f32>(records, grid, opts)?,
+                Precision::F64 => self.upload_all::<f64>(records, grid, opts)?,
+            };
+            Ok(Uploaded {
+                batches,
+                rigid,
+                oscillator_steps: oscillator_steps(records, grid, opts.tail_s),
+            })
+        })
+    }
+
+    fn upload_all<R: Real>(
+        &self,
+        records: &[Record],
+        grid: &OscillatorGrid,
+        opts: &ResponseOptions,
+    ) -> Result<Vec<GpuBatch>, ResponseError> {
+        Ok(layout::plan::<R>(records, grid, opts.tail_s, &self.limits)?
+            .iter()
+            .map(|p| self.upload_batch(p))
+            .collect())
+    }
+
+    fn upload_batch<R: Real>(&self, p: &Packed<R>) -> GpuBatch {
+        // create_buffer + write_buffer rather than create_buffer_init: the latter maps at
+        // creation and panics if the device is gone; this way a lost device is an error.
+        let storage = |label: &str, bytes: &[u8]| {
+            let buf = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: bytes.len() as u64,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            self.queue.write_buffer(&buf, 0, bytes);
+            buf
+        };
+        let samples = storage("samples", bytemuck::cast_slice(&p.samples));
+        let spans = storage("spans", bytemuck::cast_slice(&p.spans));
+        let oscs = storage("oscs", bytemuck::cast_slice(&p.oscs));
+        let state_bytes = (p.oscs.len() * std::mem::size_of::<R::State>()) as u64;
+        let states = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("states"),
+            size: state_bytes,
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_SRC
+                | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: state_bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let params = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("params"),
+            size: std::mem::size_of::<Params>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        // Binding order: shaders/oscillator.wgsl, @group(0) @binding(0..4).
+        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("oscillator batch"),
+            layout: &self.bind_layout,
+            entries: &[&params, &samples, &spans, &oscs, &states]
+                .iter()
+                .enumerate()
+                .map(|(i, b)| wgpu::BindGroupEntry {
+                    binding: i as u32,
+                    resource: b.as_entire_binding(),
+                })
+                .collect::<Vec<_>>(),
+        });
+        GpuBatch {
+            params,
+            states,
+            readback,
+            bind_group,
+            n_osc: p.n_osc(),
+            max_steps: p.max_steps,
+            owners: p.owners.clone(),
+        }
+    }
+
+    /// Submits one batch's chunks: clear the state, then one submission per chunk.
+    fn submit_batch(&self, b: &GpuBatch) {
+        let (x, y, row_len) = self.limits.dispatch_shape(b.n_osc);
+        let mut first = true;
+        for (step0, nsteps) in layout::chunks(b.max_steps, self.steps_per_dispatch) {
+            // Staged writes land before the next submission's commands, so each chunk sees
+            // its own step0.
+            let params = Params {
+                step0,
+                nsteps,
+                n_osc: b.n_osc,
+                row_len,
+            };
+            self.queue
+                .write_buffer(&b.params, 0, bytemuck::bytes_of(&params));
+            let mut enc = self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("chunk"),
+                });
+            if first {
+                // From rest, also when an uploaded batch is run again.
+                enc.clear_buffer(&b.states, 0, None);
+                first = false;
+            }
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("oscillators"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &b.bind_group, &[]);
+                pass.dispatch_workgroups(x, y, 1);
+            }
+            self.queue.submit([enc.finish()]);
+        }
+    }
+
+    fn wait(&self) -> Result<(), ResponseError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ())
+            .map_err(|e| ResponseError::Gpu(format!("waiting for the GPU: {e}")))
+    }
+
+    /// Copies a batch's states back and scatters its peaks into `out`.
+    fn read_batch(&self, b: &GpuBatch, out: &mut [RecordPeaks]) -> Result<(), ResponseError> {
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("readback"),
+            });
+        enc.copy_buffer_to_buffer(&b.states, 0, &b.readback, 0, None);
+        self.queue.submit([enc.finish()]);
+        let (tx, rx) = mpsc::channel();
+        b.readback
+            .map_async(wgpu::MapMode::Read, .., move |r| drop(tx.send(r)));
+        self.wait()?;
+        self.check_faults()?;
+        rx.recv()
+            .map_err(|_| ResponseError::Gpu("readback never completed".into()))?
+            .map_err(|e| ResponseError::Gpu(format!("mapping the results: {e}")))?;
+        {
+            let view = b
+                .readback
+                .get_mapped_range(..)
+                .map_err(|e| ResponseError::Gpu(format!("reading the results: {e}")))?;
+            match self.precision {
+                Precision::F32 => scatter::<f32>(&view, &b.owners, out),
+                Precision::F64 => scatter::<f64>(&view, &b.owners, out),
+            }
+        }
+        b.readback.unmap();
+        Ok(())
+    }
+
+    /// Dispatches every batch of `up` and waits: the dispatch-only time (no upload, no
+    /// readback), for the benchmark.
+    pub fn run_uploaded(&self, up: &Uploaded) -> Result<Duration, ResponseError> {
+        self.checked(|| {
+            let t = Instant::now();
+            for b in &up.batches {
+                self.submit_batch(b);
+            }
+            self.wait()?;
+            Ok(t.elapsed())
+        })
+    }
+
+    /// Peaks of an uploaded set after [`Self::run_uploaded`].
+    pub fn read_uploaded(&self, up: &Uploaded) -> Result<Vec<RecordPeaks>, ResponseError> {
+        self.checked(|| {
+            let mut out = up.rigid.clone();
+            for b in &up.batches {
+                self.read_batch(b, &mut out)?;
+            }
+            Ok(out)
+        })
+    }
+
+    /// Oscillator-steps per second of the dispatches alone: upload once, then the best of
+    /// `repeats` timed runs (dispatches + wait).
+    pub fn dispatch_only_throughput(
+        &self,
+        records: &[Record],
+        grid: &OscillatorGrid,
+        opts: &ResponseOptions,
+        repeats: usize,
+    ) -> Result<f64, ResponseError> {
+        let up = self.upload(records, grid, opts)?;
+        self.run_uploaded(&up)?; // warm-up: driver-side pipeline compilation, page-in
+        let best = (0..repeats.max(1))
+            .map(|_| self.run_uploaded(&up))
+            .collect::<Result<Vec<_>, _>>()?
+            .into_iter()
+            .min()
+            .unwrap_or_default();
+        Ok(up.oscillator_steps as f64 / best.as_secs_f64())
+    }
+
+    /// Runs `f` inside error scopes for every error kind. Errors the scopes caught and
+    /// faults the callbacks reported (device lost first: it explains the rest) become one
+    /// [`ResponseError::Gpu`] that names the adapter.
+    fn checked<T>(&self, f: impl FnOnce() -> Result<T, ResponseError>) -> Result<T, ResponseError> {
+        self.check_faults()?;
+        let r = with_error_scopes(&self.device, f);
+        // A non-blocking poll lets wgpu deliver a pending device-lost callback; its own
+        // result adds nothing to what the scopes and callbacks say.
+        let _ = self.device.poll(wgpu::PollType::Poll);
+        let faults = self.take_faults();
+        match (r, faults) {
+            (Ok(v), None) => Ok(v),
+            (Ok(_), Some(f)) => Err(self.gpu_error(f)),
+            (Err(ResponseError::Gpu(m)), None) => Err(self.gpu_error(m)),
+            (Err(ResponseError::Gpu(m)), Some(f)) => Err(self.gpu_error(format!("{f}; {m}"))),
+            (Err(other), _) => Err(other),
+        }
+    }
+
+    fn check_faults(&self) -> Result<(), ResponseError> {
+        match self.take_faults() {
+            None => Ok(()),
+            Some(f) => Err(self.gpu_error(f)),
+        }
+    }
+
+    /// The faults so far, device loss first; uncaptured errors are reported once.
+    fn take_faults(&self) -> Option<String> {
+        let mut log = lock(&self.faults);
+        let mut all: Vec<String> = log.lost.iter().cloned().collect();
+        all.append(&mut log.uncaptured);
+        (!all.is_empty()).then(|| all.join("; "))
+    }
+
+    fn gpu_error(&self, message: String) -> ResponseError {
+        ResponseError::Gpu(format!("{}: {message}", self.adapter.name))
+    }
+}
+
+fn lock(faults: &Faults) -> std::sync::MutexGuard<'_, FaultLog> {
+    // A panic while holding the lock leaves the log readable; keep reporting.
+    faults.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+fn check_method(opts: &ResponseOptions) -> Result<(), ResponseError> {
+    if opts.method != Method::Exact {
+        return Err(ResponseError::Unsupported(format!(
+            "the GPU backend integrates the exact method only, not {}; use the CPU backend",
+            opts.method
+        )));
+    }
+    Ok(())
+}
+
+fn scatter<R: Real>(bytes: &[u8], owners: &[(usize, usize)], out: &mut [RecordPeaks]) {
+    // Copy out rather than cast in place: a mapped range need not be 8-byte aligned.
+    let states: Vec<R::State> = bytemuck::pod_collect_to_vec(bytes);
+    for (s, &(ri, gi)) in states.iter().zip(owners) {
+        out[ri][gi] = R::peaks(s);
+    }
+}
+
+/// Runs `f` with out-of-memory, validation and internal error scopes pushed, pops them
+/// innermost first and reports the first error any caught.
+fn with_error_scopes<T>(
+    device: &wgpu::Device,
+    f: impl FnOnce() -> Result<T, ResponseError>,
+) -> Result<T, ResponseError> {
+    let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let internal = device.push_error_scope(wgpu::ErrorFilter::Internal);
+    let r = f();
+    let errors: Vec<String> = [
+        ("internal error", internal.pop()),
+        ("validation error", validation.pop()),
+        ("out of memory", oom.pop()),
+    ]
+    .into_iter()
+    .filter_map(|(what, fut)| pollster::block_on(fut).map(|e| format!("{what}: {e}")))
+    .collect();
+    match (r, errors.is_empty()) {
+        (Ok(v), true) => Ok(v),
+        (Err(e), true) => Err(e),
+        (_, false) => Err(ResponseError::Gpu(errors.join("; "))),
+    }
+}
+
+fn build_pipeline(
+    device: &wgpu::Device,
+    precision: Precision,
+) -> (wgpu::ComputePipeline, wgpu::BindGroupLayout) {
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("oscillator kernel"),
+        source: wgpu::ShaderSource::Wgsl(Cow::Owned(shader_source(precision))),
+    });
+    let storage = |binding: u32, read_only: bool| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    };
+    // Binding order: shaders/oscillator.wgsl, @group(0) @binding(0..4).
+    let bind_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("oscillator batch"),
+        entries: &[
+            wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<Params>() as u64),
+                },
+                count: None,
+            },
+            storage(1, true),
+            storage(2, true),
+            storage(3, true),
+            storage(4, false),
+        ],
+    });
+    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("oscillator kernel"),
+        bind_group_layouts: &[Some(&bind_layout)],
+        immediate_size: 0,
+    });
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("oscillator kernel"),
+        layout: Some(&layout),
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    (pipeline, bind_layout)
+}
+
+impl Backend for GpuBackend {
+    fn describe(&self) -> String {
+        format!(
+            "gpu (wgpu {}, {}, {}, {})",
+            self.adapter.backend, self.adapter.name, self.adapter.device_type, self.precision
+        )
+    }
+
+    fn compute(
+        &self,
+        records: &[Record],
+        grid: &OscillatorGrid,
+        opts: &ResponseOptions,
+    ) -> Result<Vec<Result<RecordPeaks, ResponseError>>, ResponseError> {
+        check_method(opts)?;
+        let mut out = mirror::rigid_filled(records, grid, opts.tail_s);
+        // One GPU batch resident at a time: upload, dispatch, read back, drop.
+        match self.precision {
+            Precision::F32 => self.compute_all::<f32>(records, grid, opts, &mut out)?,
+            Precision::F64 => self.compute_all::<f64>(records, grid, opts, &mut out)?,
+        }
+        Ok(out.into_iter().map(Ok).collect())
+    }
+}
+
+impl GpuBackend {
+    fn compute_all<R: Real>(
+        &self,
+        records: &[Record],
+        grid: &OscillatorGrid,
+        opts: &ResponseOptions,
+        out: &mut [RecordPeaks],
+    ) -> Result<(), ResponseError> {
+        for packed in layout::plan::<R>(records, grid, opts.tail_s, &self.limits)? {
+            self.checked(|| {
+                let b = self.upload_batch(&packed);
+                self.submit_batch(&b);
+                self.read_batch(&b, out)
+            })?;
+        }
+        Ok(())
+    }
+}
+
+/// What `quakespec bench --backend gpu` prints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GpuBenchFigures {
+    pub adapter: AdapterSummary,
+    pub precision: Precision,
+    pub oscillator_steps: u64,
+    /// Best time of upload + dispatch + readback, s.
+    pub end_to_end_s: f64,
+    /// Best time of the dispatches alone (data already on the GPU), s.
+    pub dispatch_s: f64,
+    pub end_to_end_steps_per_s: f64,
+    pub dispatch_steps_per_s: f64,
+}
+
+/// Times the GPU backend on `records` × `grid` (exact method, no tail): best of three runs
+/// each of (a) upload + dispatch + readback and (b) dispatch alone, after a warm-up.
+pub fn bench_gpu(
+    records: &[Record],
+    grid: &OscillatorGrid,
+    precision: Precision,
+) -> Result<GpuBenchFigures, GpuError> {
+    const REPEATS: usize = 3;
+    let backend = GpuBackend::new(precision)?;
+    let opts = ResponseOptions::default();
+    let steps = oscillator_steps(records, grid, opts.tail_s);
+    backend.compute(records, grid, &opts)?; // warm-up
+    let mut end_to_end = Duration::MAX;
+    for _ in 0..REPEATS {
+        let t = Instant::now();
+        backend.compute(records, grid, &opts)?;
+        end_to_end = end_to_end.min(t.elapsed());
+    }
+    let dispatch_rate = backend.dispatch_only_throughput(records, grid, &opts, REPEATS)?;
+    let dispatch_s = steps as f64 / dispatch_rate;
+    Ok(GpuBenchFigures {
+        adapter: backend.adapter.clone(),
+        precision,
+        oscillator_steps: steps,
+        end_to_end_s: end_to_end.as_secs_f64(),
+        dispatch_s,
+        end_to_end_steps_per_s: steps as f64 / end_to_end.as_secs_f64(),
+        dispatch_steps_per_s: dispatch_rate,
+    })
+}
+
+/// A deterministic broadband acceleration record, m/s²: white noise (a fixed-seed
+/// xorshift) smoothed by a two-pole low-pass near 10 Hz, under a build-up/decay envelope
+/// (Saragoni–Hart shape), scaled to a PGA of about 0.3 g. Energy over 0.05–20 s periods, so
+/// every oscillator of the NGA-West2 grid responds.
+pub fn synthetic_record(id: &str, npts: usize, dt_s: f64, seed: u64) -> Record {
+    let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    let mut noise = move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    // Two cascaded one-pole low-passes at fc = 10 Hz (coefficient exp(−2π fc dt)).
+    let p = (-2.0 * std::f64::consts::PI * 10.0 * dt_s).exp();
+    let (mut y1, mut y2) = (0.0, 0.0);
+    let duration = npts as f64 * dt_s;
+    let mut accel: Vec<f64> = (0..npts)
+        .map(|k| {
+            y1 = p * y1 + (1.0 - p) * noise();
+            y2 = p * y2 + (1.0 - p) * y1;
+            let t = k as f64 * dt_s / duration; // 0..1
+            let env = (t / 0.15).powi(2) * (-(t - 0.15).max(0.0) / 0.3).exp();
+            env.min(1.0) * y2
+        })
+        .collect();
+    let pga = accel.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
+    let scale = if pga > 0.0 { 0.3 * 9.80665 / pga } else { 0.0 };
+    accel.iter_mut().for_each(|a| *a *= scale);
+    Record {
+        id: id.to_string(),
+        source: "synthetic".into(),
+        format: Format::Text1,
+        component: None,
+        dt_s,
+        accel_mps2: accel,
+        meta: RecordMeta::default(),
+    }
+}
+
+/// The standard benchmark workload: `n_records` synthetic records of `npts` samples at
+/// 0.01 s (100 × 8000 in the standard case) on the 111 NGA-West2 periods × damping 0.02,
+/// 0.05, 0.1.
+pub fn standard_workload(n_records: usize, npts: usize) -> (Vec<Record>, OscillatorGrid) {
+    let records = (0..n_records)
+        .map(|i| synthetic_record(&format!("syn{i:03}"), npts, 0.01, i as u64 + 1))
+        .collect();
+    let grid = OscillatorGrid::new(NGA_WEST2_PERIODS_S.to_vec(), vec![0.02, 0.05, 0.1])
+        .expect("the standard grid is valid");
+    (records, grid)
+}
+
+#[cfg(test)]
+mod tests;
