@@ -294,6 +294,19 @@ pub fn plan<R: Real>(
     Ok(batches)
 }
 
+/// Oscillator-steps one dispatch may do, whatever `steps_per_dispatch` says. A batch as
+/// large as a 128 MiB binding allows (2.8 million f32 oscillators) at 4096 steps would be
+/// 1.1e10 oscillator-steps, about a second on a 1e10/s integrated GPU: too close to the 2 s
+/// Windows watchdog. 2^28 ≈ 2.7e8 is some 30 ms there.
+pub const MAX_OSC_STEPS_PER_DISPATCH: u64 = 1 << 28;
+
+/// Chunk length for a batch of `n_osc` oscillators: `steps_per_dispatch`, or fewer steps
+/// where the batch is so wide that [`MAX_OSC_STEPS_PER_DISPATCH`] binds.
+pub fn chunk_len(n_osc: u32, steps_per_dispatch: u32) -> u32 {
+    let by_budget = (MAX_OSC_STEPS_PER_DISPATCH / n_osc.max(1) as u64).max(1);
+    (steps_per_dispatch as u64).min(by_budget).max(1) as u32
+}
+
 /// Chunks of the time loop: (step0, nsteps) pairs covering steps 0 .. max_steps, each at
 /// most `steps_per_dispatch` long (so step0 + nsteps never overflows in the kernel).
 pub fn chunks(max_steps: u32, steps_per_dispatch: u32) -> impl Iterator<Item = (u32, u32)> {

@@ -71,7 +71,10 @@ pub fn compute(
     for batch in layout::plan::<f32>(records, grid, opts.tail_s, limits)? {
         let mut states = vec![StateF32::default(); batch.oscs.len()];
         let (_, _, row_len) = limits.dispatch_shape(batch.n_osc());
-        for (step0, nsteps) in layout::chunks(batch.max_steps, steps_per_dispatch) {
+        for (step0, nsteps) in layout::chunks(
+            batch.max_steps,
+            layout::chunk_len(batch.n_osc(), steps_per_dispatch),
+        ) {
             let params = Params {
                 step0,
                 nsteps,

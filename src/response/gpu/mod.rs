@@ -397,7 +397,8 @@ impl GpuBackend {
         })
     }
 
-    /// Steps each dispatch advances (≥ 1): smaller for a slow GPU under a watchdog.
+    /// Steps each dispatch advances at most (≥ 1; fewer for very wide batches, see
+    /// [`layout::MAX_OSC_STEPS_PER_DISPATCH`]): smaller for a slow GPU under a watchdog.
     pub fn with_steps_per_dispatch(mut self, steps: u32) -> Self {
         self.steps_per_dispatch = steps.max(1);
         self
@@ -539,7 +540,10 @@ impl GpuBackend {
     fn submit_batch(&self, b: &GpuBatch) {
         let (x, y, row_len) = self.limits.dispatch_shape(b.n_osc);
         let mut first = true;
-        for (step0, nsteps) in layout::chunks(b.max_steps, self.steps_per_dispatch) {
+        for (step0, nsteps) in layout::chunks(
+            b.max_steps,
+            layout::chunk_len(b.n_osc, self.steps_per_dispatch),
+        ) {
             // Staged writes land before the next submission's commands, so each chunk sees
             // its own step0.
             let params = Params {
