@@ -747,3 +747,23 @@ fn newmark_is_refused_not_miscomputed() {
     ));
     assert!(gpu.describe().contains(&gpu.adapter().name) && gpu.describe().contains("f32"));
 }
+
+/// The CLI's `quakespec bench --backend gpu` entry point: both rates positive and finite on
+/// a small workload, counted with the library's oscillator-steps.
+#[test]
+fn bench_gpu_reports_both_rates() {
+    if gpu_or_skip(Precision::F32).is_none() {
+        return;
+    }
+    let (records, grid) = standard_workload(2, 2000);
+    let f = bench_gpu(&records, &grid, Precision::F32).unwrap();
+    assert_eq!(f.oscillator_steps, 2 * 1999 * 333);
+    for rate in [f.end_to_end_steps_per_s, f.dispatch_steps_per_s] {
+        assert!(rate.is_finite() && rate > 0.0, "{f:?}");
+    }
+    assert!(f.dispatch_s <= f.end_to_end_s * 5.0, "{f:?}");
+    eprintln!(
+        "bench_gpu on {}: {:.3e} oscillator-steps/s end to end, {:.3e} dispatch only",
+        f.adapter, f.end_to_end_steps_per_s, f.dispatch_steps_per_s
+    );
+}
