@@ -598,8 +598,10 @@ impl GpuBackend {
             .map_async(wgpu::MapMode::Read, .., move |r| drop(tx.send(r)));
         self.wait()?;
         self.check_faults()?;
-        rx.recv()
-            .map_err(|_| ResponseError::Gpu("readback never completed".into()))?
+        // The wait has run every callback of finished work; a map still pending now never
+        // completes (a blocking recv could hang on a wedged device).
+        rx.try_recv()
+            .map_err(|_| ResponseError::Gpu("the results' readback did not complete".into()))?
             .map_err(|e| ResponseError::Gpu(format!("mapping the results: {e}")))?;
         {
             let view = b
