@@ -229,3 +229,89 @@ fn newmark_linear_stability_is_enforced() {
         .assert()
         .success();
 }
+
+/// `--backend gpu` through the CLI: the same files, the same layout, values within the f32
+/// kernel's 2e-5 of the CPU's. Skips (printing why) where no adapter exists, unless
+/// QUAKESPEC_REQUIRE_GPU=1.
+#[test]
+fn gpu_backend_end_to_end_matches_cpu_layout() {
+    if common::gpu(quakespec::response::gpu::Precision::F32).is_none() {
+        return;
+    }
+    let (cpu, gpu) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let input = common::data("records/peer_at2");
+    for (dir, backend) in [(&cpu, "cpu"), (&gpu, "gpu")] {
+        quakespec()
+            .args([
+                "compute",
+                "--backend",
+                backend,
+                "--damping",
+                "0.02,0.05",
+                "--out",
+            ])
+            .arg(dir.path())
+            .arg(&input)
+            .assert()
+            .success()
+            .stderr(predicate::str::contains(format!("backend {backend}")));
+    }
+    let names = |d: &tempfile::TempDir| {
+        let mut v: Vec<String> = std::fs::read_dir(d.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(names(&cpu), names(&gpu));
+    let (a, b) = (
+        lines(&cpu.path().join("spectra.csv")),
+        lines(&gpu.path().join("spectra.csv")),
+    );
+    assert_eq!(a.len(), b.len());
+    assert_eq!(a[0], b[0]);
+    for (la, lb) in a[1..].iter().zip(&b[1..]) {
+        let fa: Vec<&str> = la.split(',').collect();
+        let fb: Vec<&str> = lb.split(',').collect();
+        assert_eq!(fa[..3], fb[..3]);
+        for k in 3..8 {
+            let (x, y): (f64, f64) = (fa[k].parse().unwrap(), fb[k].parse().unwrap());
+            assert!(
+                (x - y).abs() <= 2e-5 * x.abs(),
+                "{} T = {} s, damping {}: column {k} cpu {x} vs gpu {y}",
+                fa[0],
+                fa[2],
+                fa[1]
+            );
+        }
+    }
+    assert_eq!(
+        lines(&cpu.path().join("records.csv")),
+        lines(&gpu.path().join("records.csv"))
+    );
+}
+
+/// `auto` never picks a software adapter over the CPU backend and says why.
+#[test]
+fn auto_backend_says_why() {
+    let out = tempfile::tempdir().unwrap();
+    let assert = quakespec()
+        .args(["compute", "--periods", "0.5", "--out"])
+        .arg(out.path())
+        .arg(common::data(
+            "records/peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2",
+        ))
+        .assert()
+        .success();
+    let stderr = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
+    assert!(stderr.contains("(auto: "), "{stderr}");
+    if let Some(a) = quakespec::response::gpu::probe_adapter() {
+        if a.device_type == "Cpu" {
+            assert!(
+                stderr.contains("backend cpu") && stderr.contains("software"),
+                "{stderr}"
+            );
+        }
+    }
+}

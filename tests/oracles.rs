@@ -47,7 +47,7 @@ fn peer_nga_west2_rsn8883_psa_within_0_1_percent() {
             .iter()
             .map(|v| v.as_f64().unwrap())
             .collect();
-        for (label, backend) in common::backends() {
+        for common::TestBackend { label, backend, .. } in common::backends() {
             let peaks = backend
                 .compute(
                     std::slice::from_ref(&rec),
@@ -147,7 +147,7 @@ fn boore_smc2psa_cat_pair_psa_and_sa_within_0_3_percent() {
     .enumerate()
     {
         let rec = common::read(file).remove(0);
-        for (label, backend) in common::backends() {
+        for common::TestBackend { label, backend, .. } in common::backends() {
             let peaks = backend
                 .compute(
                     std::slice::from_ref(&rec),

@@ -50,7 +50,12 @@ fn fast_cpu_matches_reference_on_every_sample_record() {
 fn undamped_sa_equals_psa_and_pseudo_relations() {
     let rec = common::read("records/peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2").remove(0);
     let grid = OscillatorGrid::new(NGA_WEST2_PERIODS_S.to_vec(), vec![0.0, 0.05]).unwrap();
-    for (label, backend) in common::backends() {
+    for common::TestBackend {
+        label,
+        backend,
+        rel_tol,
+    } in common::backends()
+    {
         let peaks = backend
             .compute(
                 std::slice::from_ref(&rec),
@@ -67,7 +72,7 @@ fn undamped_sa_equals_psa_and_pseudo_relations() {
             if p.damping == 0.0 {
                 // Same sample maximizes |u| and |ω²u|: equal up to the rounding of one product.
                 assert!(
-                    (p.sa_mps2 / p.psa_mps2 - 1.0).abs() < 1e-12,
+                    (p.sa_mps2 / p.psa_mps2 - 1.0).abs() < rel_tol.max(1e-12),
                     "[{label}] {} T = {} s, damping 0: SA {} vs PSA {}",
                     rec.id,
                     p.period_s,
@@ -103,7 +108,12 @@ fn period_limits_pga_pgv_pgd() {
         // records.csv's exact PGD is read at samples too, so it must agree to rounding.
         assert!((ground_peaks(&rec.accel_mps2, rec.dt_s).1 / pgd - 1.0).abs() < 1e-12);
         let grid = OscillatorGrid::new(vec![rec.dt_s / 20.0, 1e5], vec![0.05]).unwrap();
-        for (label, backend) in common::backends() {
+        for common::TestBackend {
+            label,
+            backend,
+            rel_tol,
+        } in common::backends()
+        {
             let peaks = backend
                 .compute(
                     std::slice::from_ref(&rec),
@@ -116,7 +126,7 @@ fn period_limits_pga_pgv_pgd() {
             let pts = spectra::from_peaks(&grid, &peaks);
             let short = pts[0];
             assert!(
-                (short.psa_mps2 / pga - 1.0).abs() < 5e-3,
+                (short.psa_mps2 / pga - 1.0).abs() < 5e-3 + rel_tol,
                 "[{label}] {} T = {} s: PSA {} vs PGA {pga}",
                 rec.id,
                 short.period_s,
@@ -198,7 +208,7 @@ fn tail_never_lowers_peaks() {
         vec![0.02],
     )
     .unwrap();
-    for (label, backend) in common::backends() {
+    for common::TestBackend { label, backend, .. } in common::backends() {
         let plain = backend
             .compute(
                 std::slice::from_ref(&rec),

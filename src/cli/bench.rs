@@ -5,6 +5,7 @@
 use quakespec::bench::{self, Figure, ReferenceBackend, Workload};
 use quakespec::response::Backend;
 use quakespec::response::cpu::CpuBackend;
+use quakespec::response::gpu::{self, Precision};
 
 use super::Outcome;
 
@@ -19,6 +20,9 @@ pub struct BenchArgs {
     /// Samples per record.
     #[arg(long, default_value_t = 8000)]
     pub samples: usize,
+    /// GPU precision: f32 or f64.
+    #[arg(long, default_value = "f32")]
+    pub precision: Precision,
     /// Timed runs per backend; the best is reported.
     #[arg(long, default_value_t = 3)]
     pub repeats: usize,
@@ -58,6 +62,33 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
                 figures.push((
                     bench::time_backend(name, &b, &records, &grid, args.repeats)?,
                     b.describe(),
+                ));
+            }
+            "gpu" => {
+                let g = gpu::bench_gpu(&records, &grid, args.precision)?;
+                let desc = format!(
+                    "gpu (wgpu {}, {}, {}, {})",
+                    g.adapter.backend, g.adapter.name, g.adapter.device_type, g.precision
+                );
+                println!(
+                    "adapter: {} ({}, {})",
+                    g.adapter.name, g.adapter.device_type, g.adapter.backend
+                );
+                figures.push((
+                    Figure {
+                        label: "gpu".into(),
+                        oscillator_steps: g.oscillator_steps,
+                        seconds: g.end_to_end_s,
+                    },
+                    format!("{desc}, upload + dispatch + readback"),
+                ));
+                figures.push((
+                    Figure {
+                        label: "gpu-disp".into(),
+                        oscillator_steps: g.oscillator_steps,
+                        seconds: g.dispatch_s,
+                    },
+                    format!("{desc}, dispatch only"),
                 ));
             }
             other => anyhow::bail!("--backend '{other}': measure reference, cpu or gpu"),

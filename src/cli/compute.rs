@@ -14,7 +14,10 @@ use anyhow::Context;
 use quakespec::grid::{self, OscillatorGrid};
 use quakespec::output::{records_csv::RecordsWriter, spectra_csv};
 use quakespec::record::{self, FileOutcome, Format, ReadOptions, Record};
-use quakespec::response::{self, Backend, Method, ResponseOptions, Substeps};
+use quakespec::response::gpu::{self, GpuBackend, Precision};
+use quakespec::response::{
+    self, Backend, Method, ResponseError, ResponseOptions, Substeps, cpu::CpuBackend,
+};
 use quakespec::spectra;
 use quakespec::units::{AccelUnit, LengthUnit};
 
@@ -35,9 +38,12 @@ pub struct ComputeArgs {
     /// Damping ratios, comma list (0.05 = 5 % of critical).
     #[arg(long, default_value = "0.05")]
     pub damping: String,
-    /// Backend.
-    #[arg(long, default_value = "cpu")]
-    pub backend: String,
+    /// Backend: auto (a hardware GPU when one is found, else the CPU), gpu, or cpu.
+    #[arg(long, default_value = "auto")]
+    pub backend: BackendChoice,
+    /// GPU arithmetic: f32 (increment form, ~1e-5 of f64) or f64 (needs SHADER_F64).
+    #[arg(long, default_value = "f32")]
+    pub precision: Precision,
     /// Integration method: exact, newmark-average, newmark-linear.
     #[arg(long, default_value = "exact")]
     pub method: Method,
@@ -89,7 +95,7 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
             "--dt {dt}: the time step must be a positive number of seconds"
         );
     }
-    let backend = select_backend(&args.backend)?;
+    let (mut backend, why) = select_backend(args.backend, args.precision, args.method)?;
     let files = record::collect_inputs(&args.inputs)?;
     anyhow::ensure!(!files.is_empty(), "no files found in the inputs given");
     std::fs::create_dir_all(&args.out)
@@ -121,7 +127,19 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
         for r in &mut records {
             r.id = record::make_ids_unique(&mut seen_ids, &r.id);
         }
-        let results = backend.compute(&records, &grid, &opts)?;
+        let results = match backend.compute(&records, &grid, &opts) {
+            Err(ResponseError::Gpu(e)) if args.backend == BackendChoice::Auto => {
+                // A device lost, out of memory or validation error mid-run: finish on the CPU.
+                progress.suspend(|| {
+                    eprintln!(
+                        "warning: GPU failed ({e}); this and the remaining batches go to the CPU"
+                    )
+                });
+                backend = Box::new(CpuBackend);
+                backend.compute(&records, &grid, &opts)?
+            }
+            other => other?,
+        };
         for (r, res) in records.iter().zip(results) {
             match res {
                 Ok(peaks) => {
@@ -152,7 +170,7 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
     progress.finish_and_clear();
     let secs = started.elapsed().as_secs_f64();
     eprintln!(
-        "{done} records done, {failed} failed; {steps} oscillator-steps in {secs:.3} s = {:.3e} oscillator-steps/s; backend {}",
+        "{done} records done, {failed} failed; {steps} oscillator-steps in {secs:.3} s = {:.3e} oscillator-steps/s; backend {} ({why})",
         steps as f64 / secs.max(1e-9),
         backend.describe()
     );
@@ -185,10 +203,62 @@ fn response_options(args: &ComputeArgs) -> anyhow::Result<ResponseOptions> {
     })
 }
 
-fn select_backend(name: &str) -> anyhow::Result<Box<dyn Backend>> {
-    match name.trim() {
-        "cpu" => Ok(Box::new(response::cpu::CpuBackend)),
-        other => anyhow::bail!("--backend '{other}': this build has only the cpu backend"),
+/// `--backend`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BackendChoice {
+    Auto,
+    Gpu,
+    Cpu,
+}
+
+/// The backend to run, and why it was chosen (for the summary line).
+///
+/// `auto` takes a hardware GPU (discrete over integrated over virtual) when the exact method
+/// is asked for; it keeps the CPU when the only adapter is a software one (lavapipe and the
+/// like run the kernel on the CPU, slower than the CPU backend itself), when there is no
+/// adapter, or when the GPU cannot start. `gpu` fails with the reason instead.
+fn select_backend(
+    choice: BackendChoice,
+    precision: Precision,
+    method: Method,
+) -> anyhow::Result<(Box<dyn Backend>, String)> {
+    let cpu = |why: String| -> anyhow::Result<(Box<dyn Backend>, String)> {
+        Ok((Box::new(CpuBackend), why))
+    };
+    match choice {
+        BackendChoice::Cpu => cpu("asked for".into()),
+        BackendChoice::Gpu => {
+            anyhow::ensure!(
+                method == Method::Exact,
+                "--backend gpu runs the exact method only; use --backend cpu (or auto) for {method}"
+            );
+            let b = GpuBackend::new(precision).context("--backend gpu")?;
+            Ok((Box::new(b), "asked for".into()))
+        }
+        BackendChoice::Auto => {
+            if method != Method::Exact {
+                return cpu(format!("auto: {method} runs on the CPU"));
+            }
+            let Some(adapter) = gpu::probe_adapter() else {
+                return cpu("auto: no GPU adapter found".into());
+            };
+            if adapter.device_type == "Cpu" && std::env::var_os(gpu::ADAPTER_ENV).is_none() {
+                return cpu(format!(
+                    "auto: the only adapter, {}, is a software one, slower than the CPU backend",
+                    adapter.name
+                ));
+            }
+            match GpuBackend::new(precision) {
+                Ok(b) => Ok((
+                    Box::new(b),
+                    format!(
+                        "auto: found {} adapter {}",
+                        adapter.device_type, adapter.name
+                    ),
+                )),
+                Err(e) => cpu(format!("auto: the GPU could not start ({e})")),
+            }
+        }
     }
 }
 

@@ -65,10 +65,24 @@ impl AtomicFile {
             .into_inner()
             .map_err(|e| OutputError::io(&path, e.into_error()))?;
         file.sync_all().map_err(|e| OutputError::io(&path, e))?;
+        make_readable(tmp.path(), &path)?;
         tmp.persist(&path)
             .map_err(|e| OutputError::io(&path, e.error))?;
         Ok(())
     }
+}
+
+/// tempfile creates files 0600 (private); results are ordinary files others may read, so
+/// give them the usual 0644 before they take their final name.
+fn make_readable(tmp: &Path, path: &Path) -> Result<(), OutputError> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(tmp, std::fs::Permissions::from_mode(0o644))
+            .map_err(|e| OutputError::io(path, e))?;
+    }
+    let _ = (tmp, path);
+    Ok(())
 }
 
 #[cfg(test)]
@@ -93,6 +107,14 @@ mod tests {
         assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
         write(&p, b"again").unwrap();
         assert_eq!(std::fs::read_to_string(&p).unwrap(), "again");
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            assert_eq!(
+                std::fs::metadata(&p).unwrap().permissions().mode() & 0o777,
+                0o644
+            );
+        }
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 }
