@@ -6,6 +6,7 @@
 
 pub mod grid;
 pub mod output;
+pub mod plot;
 pub mod record;
 pub mod response;
 pub mod spectra;
