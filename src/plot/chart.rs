@@ -362,6 +362,9 @@ pub enum LegendPosition {
     TopRight,
     BottomLeft,
     BottomRight,
+    /// The corner where the box covers the least of the polylines (checked along every
+    /// segment), top corners first on a tie.
+    Auto,
     /// No legend drawn.
     Hidden,
 }
@@ -411,6 +414,15 @@ pub struct Chart {
     /// Font size of tick labels, guide labels and the legend, px (axis labels are 1.15×,
     /// the title 1.4×).
     pub font_px: f64,
+}
+
+/// Guide labels are this fraction of the chart's font size.
+pub const GUIDE_FONT_SCALE: f64 = 0.9;
+
+/// Estimated width of `text` at `font_px`: there are no text metrics without a font
+/// engine, and 0.6 em per character is a safe upper estimate for DejaVu Sans.
+pub fn label_width_px(text: &str, font_px: f64) -> f64 {
+    text.chars().count() as f64 * font_px * 0.6
 }
 
 /// Font size used unless a chart sets its own.
@@ -677,14 +689,34 @@ impl Chart {
         }
 
         for g in &self.guides {
-            if let (Some(a), Some(b)) = (self.to_px(g.from), self.to_px(g.to)) {
+            let (Some(a), Some(b)) = (self.to_px(g.from), self.to_px(g.to)) else {
+                continue;
+            };
+            // A labelled guide is drawn in two pieces with a gap for its label (a halo
+            // alone leaves the line showing through the spaces between words).
+            let length_px = (b.0 - a.0).hypot(b.1 - a.1);
+            let pieces = match &g.label {
+                Some(l) if length_px > 0.0 => {
+                    let half_gap =
+                        (label_width_px(l, f * GUIDE_FONT_SCALE) / 2.0 + 3.0) / length_px;
+                    let t = g.label_at.clamp(0.0, 1.0);
+                    vec![
+                        (0.0, (t - half_gap).max(0.0)),
+                        ((t + half_gap).min(1.0), 1.0),
+                    ]
+                }
+                _ => vec![(0.0, 1.0)],
+            };
+            for (t0, t1) in pieces.into_iter().filter(|(t0, t1)| t1 > t0) {
+                let at = |t: f64| (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
+                let (p0, p1) = (at(t0), at(t1));
                 let _ = writeln!(
                     s,
                     r#"<line x1="{}" y1="{}" x2="{}" y2="{}"{}/>"#,
-                    n(a.0),
-                    n(a.1),
-                    n(b.0),
-                    n(b.1),
+                    n(p0.0),
+                    n(p0.1),
+                    n(p1.0),
+                    n(p1.1),
                     stroke_attrs(&g.style)
                 );
             }
@@ -721,14 +753,14 @@ impl Chart {
             }
             let _ = writeln!(
                 s,
-                r#"<text x="{}" y="{}" dy="0.35em" text-anchor="middle" transform="rotate({} {} {})" fill="{}" stroke="white" stroke-width="3" stroke-linejoin="round" paint-order="stroke" font-size="{}">{}</text>"#,
+                r#"<text x="{}" y="{}" dy="0.35em" text-anchor="middle" transform="rotate({} {} {})" fill="{}" stroke="white" stroke-width="5" stroke-linejoin="round" paint-order="stroke" font-size="{}">{}</text>"#,
                 n(cx),
                 n(cy),
                 n(angle_deg),
                 n(cx),
                 n(cy),
                 esc(&g.style.color),
-                n(f * 0.9),
+                n(f * GUIDE_FONT_SCALE),
                 esc(label)
             );
         }
@@ -878,28 +910,16 @@ impl Chart {
         let row_px = f * 1.45;
         let swatch_px = 26.0;
         let pad_px = 7.0;
-        // No text metrics without a font engine: 0.6 em per character is a safe upper
-        // estimate for DejaVu Sans at these sizes.
-        let longest = entries
+        let longest_px = entries
             .iter()
-            .map(|e| e.label.chars().count())
-            .chain(more.map(|_| 12))
-            .max()
-            .unwrap_or(0);
-        let box_w = pad_px * 3.0 + swatch_px + longest as f64 * f * 0.6;
+            .map(|e| label_width_px(&e.label, f))
+            .chain(more.map(|_| label_width_px("… 999 more", f)))
+            .fold(0.0, f64::max);
+        let box_w = pad_px * 3.0 + swatch_px + longest_px;
         let rows = entries.len() + usize::from(more.is_some());
         let box_h = pad_px * 2.0 + rows as f64 * row_px;
-        let p = self.plot;
-        let inset = 10.0;
-        let (bx, by) = match self.legend {
-            LegendPosition::TopLeft => (p.x_px + inset, p.y_px + inset),
-            LegendPosition::TopRight => (p.x_px + p.width_px - inset - box_w, p.y_px + inset),
-            LegendPosition::BottomLeft => (p.x_px + inset, p.y_px + p.height_px - inset - box_h),
-            LegendPosition::BottomRight => (
-                p.x_px + p.width_px - inset - box_w,
-                p.y_px + p.height_px - inset - box_h,
-            ),
-            LegendPosition::Hidden => return,
+        let Some((bx, by)) = self.legend_corner(self.legend, box_w, box_h) else {
+            return;
         };
         let _ = writeln!(
             s,
@@ -955,6 +975,72 @@ impl Chart {
             );
         }
         s.push_str("</g>\n");
+    }
+}
+
+impl Chart {
+    /// Top-left pixel corner of a `box_w` × `box_h` legend at `pos` (`None`: hidden).
+    fn legend_corner(&self, pos: LegendPosition, box_w: f64, box_h: f64) -> Option<(f64, f64)> {
+        let p = self.plot;
+        let inset = 10.0;
+        let left = p.x_px + inset;
+        let right = p.x_px + p.width_px - inset - box_w;
+        let top = p.y_px + inset;
+        let bottom = p.y_px + p.height_px - inset - box_h;
+        match pos {
+            LegendPosition::TopLeft => Some((left, top)),
+            LegendPosition::TopRight => Some((right, top)),
+            LegendPosition::BottomLeft => Some((left, bottom)),
+            LegendPosition::BottomRight => Some((right, bottom)),
+            LegendPosition::Hidden => None,
+            LegendPosition::Auto => {
+                let corners = [(right, top), (left, top), (right, bottom), (left, bottom)];
+                corners.into_iter().min_by_key(|&(x, y)| {
+                    self.covered_samples(Rect {
+                        x_px: x,
+                        y_px: y,
+                        width_px: box_w,
+                        height_px: box_h,
+                    })
+                })
+            }
+        }
+    }
+
+    /// How many samples (every 4 px along each polyline segment) fall inside `r`, plus a
+    /// heavy weight for each guide label the box would hide.
+    fn covered_samples(&self, r: Rect) -> usize {
+        let inside = |(x, y): (f64, f64)| {
+            (r.x_px..=r.x_px + r.width_px).contains(&x)
+                && (r.y_px..=r.y_px + r.height_px).contains(&y)
+        };
+        let mut count = 0;
+        for g in self.guides.iter().filter(|g| g.label.is_some()) {
+            if let (Some(a), Some(b)) = (self.to_px(g.from), self.to_px(g.to)) {
+                let t = g.label_at.clamp(0.0, 1.0);
+                if inside((a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1))) {
+                    count += 100;
+                }
+            }
+        }
+        for i in 0..self.polylines.len() {
+            for run in self.polyline_px(i) {
+                for w in run.windows(2) {
+                    let (a, b) = (w[0], w[1]);
+                    let steps =
+                        ((b.0 - a.0).hypot(b.1 - a.1) / 4.0).ceil().clamp(1.0, 1e4) as usize;
+                    count += (0..steps)
+                        .map(|k| {
+                            let t = k as f64 / steps as f64;
+                            (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1))
+                        })
+                        .filter(|&q| inside(q))
+                        .count();
+                }
+                count += run.last().map_or(0, |&q| usize::from(inside(q)));
+            }
+        }
+        count
     }
 }
 
