@@ -306,12 +306,12 @@ fn auto_backend_says_why() {
         .success();
     let stderr = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
     assert!(stderr.contains("(auto: "), "{stderr}");
-    if let Some(a) = quakespec::response::gpu::probe_adapter() {
-        if a.device_type == "Cpu" {
-            assert!(
-                stderr.contains("backend cpu") && stderr.contains("software"),
-                "{stderr}"
-            );
-        }
+    if let Some(a) = quakespec::response::gpu::probe_adapter()
+        && a.device_type == "Cpu"
+    {
+        assert!(
+            stderr.contains("backend cpu") && stderr.contains("software"),
+            "{stderr}"
+        );
     }
 }

@@ -13,6 +13,8 @@ use std::time::Instant;
 use anyhow::Context;
 use quakespec::grid::{self, OscillatorGrid};
 use quakespec::output::{records_csv::RecordsWriter, spectra_csv};
+use quakespec::plot::{self, Axes, PlotFormat, PlotOptions, RecordLabel};
+use rayon::prelude::*;
 use quakespec::record::{self, FileOutcome, Format, ReadOptions, Record};
 use quakespec::response::gpu::{self, GpuBackend, Precision};
 use quakespec::response::{
@@ -66,6 +68,13 @@ pub struct ComputeArgs {
     /// Units of text files whose header does not state them: g, gal (cm/s2), m/s2, ...
     #[arg(long)]
     pub units: Option<AccelUnit>,
+    /// Per-record plots: <record>.tripartite.svg, <record>.spectra.svg, <record>.tripartite.csv.
+    /// png writes PNGs instead of SVGs, both writes both, none writes no plot files.
+    #[arg(long, default_value = "svg")]
+    pub plots: PlotFormat,
+    /// Axes of <record>.spectra.svg: log or linear.
+    #[arg(long, default_value = "log")]
+    pub axes: Axes,
     /// Records per batch handed to the backend.
     #[arg(long, default_value_t = 256)]
     pub batch: usize,
@@ -101,6 +110,11 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create output directory {}", args.out.display()))?;
 
+    let plot_opts = PlotOptions {
+        format: args.plots,
+        axes: args.axes,
+        length_unit: args.length_unit,
+    };
     let started = Instant::now();
     let progress = progress_bar(files.len() as u64);
     let batches = spawn_reader(files, read_opts, args.batch.max(1));
@@ -140,29 +154,28 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
             }
             other => other?,
         };
+        let mut computed = Vec::with_capacity(records.len());
         for (r, res) in records.iter().zip(results) {
             match res {
                 Ok(peaks) => {
                     let points = spectra::from_peaks(&grid, &peaks);
                     spectra_out.write_record(&r.id, &points)?;
-                    spectra_csv::write_record_file(
-                        &args.out.join(format!("{}.csv", r.id)),
-                        &points,
-                        args.length_unit,
-                    )?;
+                    spectra_csv::write_record_file(&args.out.join(format!("{}.csv", r.id)), &points, args.length_unit)?;
                     records_out.write_record(r)?;
-                    steps +=
-                        response::oscillator_steps(std::slice::from_ref(r), &grid, opts.tail_s);
+                    steps += response::oscillator_steps(std::slice::from_ref(r), &grid, opts.tail_s);
                     done += 1;
+                    computed.push((r, points));
                 }
                 Err(e) => {
-                    progress.suspend(|| {
-                        eprintln!("error: {}: {e} (record skipped)", r.source.display())
-                    });
+                    progress.suspend(|| eprintln!("error: {}: {e} (record skipped)", r.source.display()));
                     failed += 1;
                 }
             }
         }
+        // Plots are independent per record and cost more than the CSVs: draw them in parallel.
+        computed
+            .par_iter()
+            .try_for_each(|(r, points)| plot::write_record_plots(&args.out, &RecordLabel::from(*r), points, &plot_opts).map(|_| ()))?;
         progress.inc((records.len() + batch.failures.len() + batch.unrecognized.len()) as u64);
     }
     spectra_out.finish()?;
