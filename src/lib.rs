@@ -4,9 +4,12 @@
 //! [`grid`] (periods x damping ratios) -> [`response`] (peak oscillator responses, on a
 //! backend) -> [`spectra`] (SD, SV, SA, PSV, PSA) -> [`output`] (files).
 
+pub mod design;
 pub mod grid;
 pub mod output;
 pub mod record;
 pub mod response;
+pub mod scale;
 pub mod spectra;
+pub mod stats;
 pub mod units;

@@ -1,0 +1,23 @@
+//! Plots of the design studies. PLOT CALL SITES: these draw with the shared chart layer
+//! (`crate::plot`), once it is merged; until then they write a placeholder SVG.
+
+use crate::design::DesignSpectrum;
+use crate::output::spectra_csv::SpectraTable;
+use crate::stats::{SuiteError, SuiteStats};
+
+/// `suite.svg`: PSA of each record (thin lines), the geometric mean and its ±1 σ_ln band,
+/// and the target when given, at the damping closest to 5 %.
+pub fn suite_svg(
+    _table: &SpectraTable,
+    _stats: &SuiteStats,
+    title: &str,
+    _target: Option<&DesignSpectrum>,
+) -> Result<String, SuiteError> {
+    Ok(placeholder(title))
+}
+
+fn placeholder(title: &str) -> String {
+    format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"400\" height=\"40\"><text x=\"10\" y=\"25\">{title}: plot pending</text></svg>\n"
+    )
+}
