@@ -21,3 +21,14 @@ fn placeholder(title: &str) -> String {
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"400\" height=\"40\"><text x=\"10\" y=\"25\">{title}: plot pending</text></svg>\n"
     )
 }
+
+/// The scaled suite against the target (and, for ASCE 7 scaling, 90 % of it), with the
+/// period range marked.
+pub fn scaled_suite_svg(
+    _scaled: &SpectraTable,
+    _stats: &SuiteStats,
+    _target: &DesignSpectrum,
+    _scaling: &crate::scale::Scaling,
+) -> Result<String, SuiteError> {
+    Ok(placeholder("Scaled suite"))
+}
