@@ -205,6 +205,13 @@ fn target_at(target: &DesignSpectrum, pts: &[(f64, f64)]) -> Result<Vec<f64>, Sc
         .collect()
 }
 
+/// One record's (period, PSA g) points in the range at one damping, and the target there.
+struct InRange {
+    record: String,
+    points: Vec<(f64, f64)>,
+    target_g: Vec<f64>,
+}
+
 fn misfit_ln_rms(f: f64, pts: &[(f64, f64)], tgt: &[f64]) -> f64 {
     let ss: f64 = pts
         .iter()
@@ -265,31 +272,35 @@ pub fn scale(
             }
             let pts = points_in_range(table, id, d, &range)?;
             let tgt = target_at(target, &pts)?;
-            per.push((id.clone(), pts, tgt));
+            per.push(InRange {
+                record: id.clone(),
+                points: pts,
+                target_g: tgt,
+            });
         }
         match method {
             ScaleMethod::Lsq => {
-                for (id, pts, tgt) in per {
-                    let a: Vec<f64> = pts.iter().map(|p| p.1).collect();
-                    let f = lsq_factor(&a, &tgt);
+                for r in per {
+                    let a: Vec<f64> = r.points.iter().map(|p| p.1).collect();
+                    let f = lsq_factor(&a, &r.target_g);
                     records.push(RecordScale {
-                        record: id,
+                        misfit_ln_rms: misfit_ln_rms(f, &r.points, &r.target_g),
+                        n_periods: r.points.len(),
+                        record: r.record,
                         damping: d,
                         scale_factor: f,
-                        misfit_ln_rms: misfit_ln_rms(f, &pts, &tgt),
-                        n_periods: pts.len(),
                     });
                 }
             }
             ScaleMethod::Asce7 => {
                 let sf = asce7_suite_factor(d, &per)?;
-                for (id, pts, tgt) in per {
+                for r in per {
                     records.push(RecordScale {
-                        record: id,
+                        misfit_ln_rms: misfit_ln_rms(sf.scale_factor, &r.points, &r.target_g),
+                        n_periods: r.points.len(),
+                        record: r.record,
                         damping: d,
                         scale_factor: sf.scale_factor,
-                        misfit_ln_rms: misfit_ln_rms(sf.scale_factor, &pts, &tgt),
-                        n_periods: pts.len(),
                     });
                 }
                 suite.push(sf);
@@ -313,12 +324,15 @@ pub fn scale(
 /// ASCE 7-16 §16.2.3.2: the smallest common factor with suite mean ≥ 90 % of the target
 /// at every period in the range. Every record must have the same periods there (the
 /// suite mean is taken period by period).
-fn asce7_suite_factor(
-    damping: f64,
-    per: &[(String, Vec<(f64, f64)>, Vec<f64>)],
-) -> Result<SuiteFactor, ScaleError> {
-    let (first_id, first_pts, tgt) = &per[0];
-    for (id, pts, _) in per {
+fn asce7_suite_factor(damping: f64, per: &[InRange]) -> Result<SuiteFactor, ScaleError> {
+    let first = &per[0];
+    let (first_id, first_pts, tgt) = (&first.record, &first.points, &first.target_g);
+    for InRange {
+        record: id,
+        points: pts,
+        ..
+    } in per
+    {
         if pts.len() != first_pts.len() || pts.iter().zip(first_pts).any(|(a, b)| a.0 != b.0) {
             return Err(ScaleError::Data(format!(
                 "records '{first_id}' and '{id}' have different periods in the range at damping {damping}: the ASCE 7 suite mean needs every record on the same period grid"
@@ -328,7 +342,7 @@ fn asce7_suite_factor(
     let n = per.len() as f64;
     let mut best = (f64::NEG_INFINITY, 0.0);
     for (k, &(t, _)) in first_pts.iter().enumerate() {
-        let mean_g = per.iter().map(|(_, p, _)| p[k].1).sum::<f64>() / n;
+        let mean_g = per.iter().map(|r| r.points[k].1).sum::<f64>() / n;
         let f = ASCE7_16_SUITE_FRACTION * tgt[k] / mean_g;
         if f > best.0 {
             best = (f, t);

@@ -1,10 +1,90 @@
-//! `quakespec scale`: placeholder until its issue lands.
+//! `quakespec scale SPECTRA_CSV --target TARGET_CSV (--period-range A:B | --t1 T)
+//! --method lsq|asce7 --out DIR`: scale factors (scale_factors.csv), the scaled suite's
+//! statistics (scaled_suite.csv) and its plot against the target (scaled_suite.svg).
+
+use std::path::PathBuf;
+
+use quakespec::design::target;
+use quakespec::output::spectra_csv;
+use quakespec::scale::{self, ASCE7_16_MIN_RECORDS, PeriodRange, ScaleMethod};
 
 use super::Outcome;
 
 #[derive(Debug, clap::Args)]
-pub struct ScaleArgs {}
+pub struct ScaleArgs {
+    /// A spectra.csv written by `compute`.
+    pub spectra_csv: PathBuf,
+    /// Target spectrum, period_s,psa_g (as `design` writes).
+    #[arg(long)]
+    pub target: PathBuf,
+    /// Period range A:B in s over which to match.
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        required_unless_present = "t1",
+        conflicts_with = "t1"
+    )]
+    pub period_range: Option<String>,
+    /// Fundamental period T1 in s: match over 0.2·T1 to 2.0·T1 (ASCE 7-16 §16.2.3.1).
+    #[arg(long, allow_negative_numbers = true)]
+    pub t1: Option<f64>,
+    /// lsq: a factor per record (least squares in ln PSA); asce7: one suite factor so the
+    /// suite mean is >= 90 % of the target over the range (ASCE 7-16 §16.2.3.2).
+    #[arg(long)]
+    pub method: ScaleMethod,
+    /// Scale only this damping ratio's spectra (default: every damping in the file).
+    #[arg(long, allow_negative_numbers = true)]
+    pub damping: Option<f64>,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
+}
 
-pub fn run(_args: ScaleArgs) -> anyhow::Result<Outcome> {
-    anyhow::bail!("'scale' is not available in this build yet")
+pub fn run(args: ScaleArgs) -> anyhow::Result<Outcome> {
+    let range = match (&args.period_range, args.t1) {
+        (Some(spec), _) => PeriodRange::parse(spec)?,
+        (None, Some(t1)) => PeriodRange::from_t1(t1)?,
+        (None, None) => anyhow::bail!("give --period-range A:B or --t1 T"),
+    };
+    let table = spectra_csv::read(&args.spectra_csv)?;
+    let target = target::read(&args.target)?;
+    let scaling = scale::scale(&table, &target, range, args.method, args.damping)?;
+    let written = scale::write_scaling(&table, &target, &scaling, &args.out)?;
+    println!(
+        "matched over {}-{} s to {}",
+        range.min_s, range.max_s, target.label
+    );
+    for s in &scaling.suite {
+        println!(
+            "damping {}: suite factor {:.6} (ASCE 7-16 §16.2.3.2: suite mean >= 90 % of the target; controlling period {} s)",
+            s.damping, s.scale_factor, s.controlling_period_s
+        );
+        if s.n_records < ASCE7_16_MIN_RECORDS {
+            eprintln!(
+                "warning: {} records at damping {}: ASCE 7-16 §16.2.2 asks for at least {ASCE7_16_MIN_RECORDS}",
+                s.n_records, s.damping
+            );
+        }
+    }
+    if let (Some(best), Some(worst)) = (scaling.records.first(), scaling.records.last()) {
+        println!(
+            "{} scaled: best {} (factor {:.4}, misfit {:.4}), worst {} (factor {:.4}, misfit {:.4})",
+            scaling.records.len(),
+            best.record,
+            best.scale_factor,
+            best.misfit_ln_rms,
+            worst.record,
+            worst.scale_factor,
+            worst.misfit_ln_rms
+        );
+    }
+    println!(
+        "wrote {}",
+        written
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    Ok(Outcome::AllGood)
 }

@@ -130,9 +130,16 @@ impl DesignSpectrum {
     pub fn check_covers(&self, min_s: f64, max_s: f64) -> Result<(), DesignError> {
         match self.positive_span_s() {
             Some((lo, hi)) if lo <= min_s && max_s <= hi => Ok(()),
-            Some((lo, hi)) => Err(DesignError::Span(format!(
-                "the range {min_s}–{max_s} s is not inside the target's periods ({lo}–{hi} s): targets are not extrapolated; give a narrower range or a target on a wider period grid"
-            ))),
+            Some((lo, hi)) => {
+                let what = if min_s == max_s {
+                    format!("period {min_s} s is outside")
+                } else {
+                    format!("the range {min_s}–{max_s} s is not inside")
+                };
+                Err(DesignError::Span(format!(
+                    "{what} the target's periods ({lo}–{hi} s): targets are not extrapolated; give periods inside them or a target on a wider period grid"
+                )))
+            }
             None => Err(DesignError::Span(
                 "the target has no period > 0 to interpolate between".into(),
             )),
@@ -144,7 +151,7 @@ impl DesignSpectrum {
     pub fn psa_g_at(&self, period_s: f64) -> Result<f64, DesignError> {
         if period_s == 0.0 {
             return match self.periods_s.first() {
-                Some(&t) if t == 0.0 => Ok(self.psa_g[0]),
+                Some(&0.0) => Ok(self.psa_g[0]),
                 _ => Err(DesignError::Span(
                     "the target has no T = 0 (PGA) ordinate".into(),
                 )),

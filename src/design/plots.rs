@@ -32,3 +32,8 @@ pub fn scaled_suite_svg(
 ) -> Result<String, SuiteError> {
     Ok(placeholder("Scaled suite"))
 }
+
+/// The design spectrum's tripartite SVG, or `None` while no tripartite plot exists.
+pub fn design_svg(_spectrum: &DesignSpectrum) -> Result<Option<String>, SuiteError> {
+    Ok(None)
+}
