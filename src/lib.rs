@@ -7,6 +7,7 @@
 pub mod design;
 pub mod grid;
 pub mod output;
+pub mod plot;
 pub mod record;
 pub mod response;
 pub mod scale;
