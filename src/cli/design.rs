@@ -163,7 +163,7 @@ pub fn run(args: DesignArgs) -> anyhow::Result<Outcome> {
     target::write(&out.out, &spectrum)?;
     // PLOT CALL SITE: the tripartite SVG beside the CSV, once the tripartite plot exists.
     let mut written = vec![out.out.clone()];
-    if let Some(svg) = quakespec::design::plots::design_svg(&spectrum)? {
+    if let Some(svg) = quakespec::design::plots::design_svg(&spectrum) {
         let path = out.out.with_extension("svg");
         quakespec::output::atomic::write(&path, svg.as_bytes())?;
         written.push(path);

@@ -80,8 +80,8 @@ pub fn scaled_suite_svg(
 ///
 /// PLOT CALL SITE: `design` writes `<out>.svg` from this once `crate::plot::tripartite`
 /// is merged (branch `plots`); until then it writes the CSV only.
-pub fn design_svg(_spectrum: &DesignSpectrum) -> Result<Option<String>, SuiteError> {
-    Ok(None)
+pub fn design_svg(_spectrum: &DesignSpectrum) -> Option<String> {
+    None
 }
 
 fn suite_chart(table: &SpectraTable, stats: &SuiteStats, extras: Extras<'_>) -> Chart {
