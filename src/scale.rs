@@ -22,6 +22,7 @@
 //! match). The target is interpolated log-log onto the record's periods and never
 //! extrapolated: a range outside the target's periods is refused.
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
@@ -155,19 +156,16 @@ pub struct Scaling {
     pub suite: Vec<SuiteFactor>,
 }
 
-/// One record's (period, PSA g) points inside the range, at one damping.
+/// One record's (period, PSA g) points inside the range, from its rows at one damping.
 fn points_in_range(
     table: &SpectraTable,
     record: &str,
+    rows: &[usize],
     damping: f64,
     range: &PeriodRange,
 ) -> Result<Vec<(f64, f64)>, ScaleError> {
     let mut v = Vec::new();
-    for r in table
-        .rows
-        .iter()
-        .filter(|r| r.record == record && r.point.damping == damping)
-    {
+    for r in rows.iter().map(|&i| &table.rows[i]) {
         let (t, psa_g) = (r.point.period_s, r.point.psa_mps2 / G_MPS2);
         if !range.contains(t) {
             continue;
@@ -256,24 +254,25 @@ pub fn scale(
         }
         None => all,
     };
-    let ids = table.record_ids();
+    let by_record = stats::rows_by_record(table);
     let mut records = Vec::new();
     let mut suite = Vec::new();
     for &d in &dampings {
         // The records that have this damping, with their in-range points and targets.
         let mut per = Vec::new();
-        for id in &ids {
-            if !table
-                .rows
+        for (id, idx) in &by_record {
+            let rows: Vec<usize> = idx
                 .iter()
-                .any(|r| &r.record == id && r.point.damping == d)
-            {
+                .copied()
+                .filter(|&i| table.rows[i].point.damping == d)
+                .collect();
+            if rows.is_empty() {
                 continue;
             }
-            let pts = points_in_range(table, id, d, &range)?;
+            let pts = points_in_range(table, id, &rows, d, &range)?;
             let tgt = target_at(target, &pts)?;
             per.push(InRange {
-                record: id.clone(),
+                record: id.to_string(),
                 points: pts,
                 target_g: tgt,
             });
@@ -358,12 +357,15 @@ fn asce7_suite_factor(damping: f64, per: &[InRange]) -> Result<SuiteFactor, Scal
 
 /// The scaled spectra: each (record, damping) that was scaled, every column × its factor.
 pub fn scaled_table(table: &SpectraTable, scaling: &Scaling) -> SpectraTable {
+    let factors: HashMap<(&str, u64), f64> = scaling
+        .records
+        .iter()
+        .map(|s| ((s.record.as_str(), s.damping.to_bits()), s.scale_factor))
+        .collect();
     let factor = |r: &SpectraRow| {
-        scaling
-            .records
-            .iter()
-            .find(|s| s.record == r.record && s.damping == r.point.damping)
-            .map(|s| s.scale_factor)
+        factors
+            .get(&(r.record.as_str(), r.point.damping.to_bits()))
+            .copied()
     };
     let rows = table
         .rows

@@ -172,6 +172,21 @@ pub enum SuiteError {
     Plot(String),
 }
 
+/// The row indices of each record, records in order of first appearance: one pass with a
+/// hash map, so suites of thousands of records stay linear in the rows.
+pub fn rows_by_record(table: &SpectraTable) -> Vec<(&str, Vec<usize>)> {
+    let mut at: HashMap<&str, usize> = HashMap::new();
+    let mut out: Vec<(&str, Vec<usize>)> = Vec::new();
+    for (i, r) in table.rows.iter().enumerate() {
+        let k = *at.entry(r.record.as_str()).or_insert_with(|| {
+            out.push((r.record.as_str(), Vec::new()));
+            out.len() - 1
+        });
+        out[k].1.push(i);
+    }
+    out
+}
+
 /// Statistics over the records of `table`, per damping, period and measure. A period that
 /// only some records have is summarized over those (its `count` says how many).
 pub fn suite_statistics(table: &SpectraTable) -> Result<SuiteStats, SuiteError> {

@@ -27,7 +27,7 @@ pub fn run(args: SuiteArgs) -> anyhow::Result<Outcome> {
     let written = stats::write_suite(&table, &args.out, target.as_ref())?;
     println!(
         "{} records, {} damping ratio(s): wrote {}",
-        table.record_ids().len(),
+        stats::rows_by_record(&table).len(),
         table.dampings().len(),
         written
             .iter()

@@ -8,13 +8,15 @@ use crate::design::DesignSpectrum;
 use crate::output::spectra_csv::SpectraTable;
 use crate::plot::chart::{Axis, Chart, LegendPosition, Style, palette};
 use crate::scale::{ASCE7_16_SUITE_FRACTION, ScaleMethod, Scaling};
-use crate::stats::{Measure, SuiteError, SuiteStats, plot_damping};
+use crate::stats::{Measure, SuiteError, SuiteStats, plot_damping, rows_by_record};
 use crate::units::G_MPS2;
 
 const WIDTH_PX: f64 = 800.0;
 const HEIGHT_PX: f64 = 600.0;
 const RECORD_COLOR: &str = "#7f7f7f";
 const TARGET_COLOR: &str = "#000000";
+/// The most record lines a suite plot draws.
+pub const MAX_DRAWN_RECORDS: usize = 1000;
 
 /// What goes on a suite chart besides the records and their statistics.
 struct Extras<'a> {
@@ -87,13 +89,17 @@ pub fn design_svg(_spectrum: &DesignSpectrum) -> Option<String> {
 fn suite_chart(table: &SpectraTable, stats: &SuiteStats, extras: Extras<'_>) -> Chart {
     let damping = plot_damping(&table.dampings()).unwrap_or(0.05);
     // Records, PSA (g) against period, positive periods only, period ascending.
+    // A suite of thousands would make an SVG of hundreds of MB: draw the first
+    // MAX_DRAWN_RECORDS (the statistics use them all).
+    let by_record = rows_by_record(table);
+    let n_records = by_record.len();
     let mut records: Vec<Vec<(f64, f64)>> = Vec::new();
-    for id in table.record_ids() {
-        let mut pts: Vec<(f64, f64)> = table
-            .rows
+    for (_, idx) in by_record.iter().take(MAX_DRAWN_RECORDS) {
+        let mut pts: Vec<(f64, f64)> = idx
             .iter()
-            .filter(|r| r.record == id && r.point.damping == damping && r.point.period_s > 0.0)
-            .map(|r| (r.point.period_s, r.point.psa_mps2 / G_MPS2))
+            .map(|&i| &table.rows[i].point)
+            .filter(|p| p.damping == damping && p.period_s > 0.0)
+            .map(|p| (p.period_s, p.psa_mps2 / G_MPS2))
             .collect();
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
         records.push(pts);
@@ -144,9 +150,13 @@ fn suite_chart(table: &SpectraTable, stats: &SuiteStats, extras: Extras<'_>) -> 
         Axis::log_decades("PSA (g)", a_lo, a_hi),
     );
     c.title = extras.title;
+    let drawn = if n_records > records.len() {
+        format!(" ({} drawn)", records.len())
+    } else {
+        String::new()
+    };
     c.subtitle = Some(format!(
-        "{} records, damping {} %; geometric mean ± 1 σ_ln (sample)",
-        records.len(),
+        "{n_records} records{drawn}, damping {} %; geometric mean ± 1 σ_ln (sample)",
         100.0 * damping
     ));
     c.legend = LegendPosition::BottomLeft;
@@ -160,9 +170,8 @@ fn suite_chart(table: &SpectraTable, stats: &SuiteStats, extras: Extras<'_>) -> 
             0.2,
         );
     }
-    let n = records.len();
     for (i, pts) in records.into_iter().enumerate() {
-        let label = (i == 0).then(|| format!("records ({n})"));
+        let label = (i == 0).then(|| format!("records ({n_records})"));
         c.push_polyline(
             label,
             pts,
