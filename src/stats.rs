@@ -168,8 +168,6 @@ pub enum SuiteError {
     },
     #[error(transparent)]
     Output(#[from] OutputError),
-    #[error("{0}")]
-    Plot(String),
 }
 
 /// The row indices of each record, records in order of first appearance: one pass with a
