@@ -117,6 +117,9 @@ fn design_asce7_writes_the_corner_values() {
             .unwrap()
             .starts_with("period_s,psa_g\n")
     );
+    // The tripartite SVG beside it.
+    let svg = std::fs::read_to_string(out.with_extension("svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("ASCE 7-16"));
     let rows = read_target(&out);
     let want = [
         (0.0, 0.4),

@@ -1,5 +1,6 @@
 //! `quakespec design KIND ... --out FILE`: a code design spectrum (or a user target) on a
-//! period grid, written as the `period_s,psa_g` target file `suite` and `scale` read.
+//! period grid, written as the `period_s,psa_g` target file `suite` and `scale` read, and
+//! drawn on tripartite paper beside it (`FILE` with the extension `.svg`).
 
 use std::path::PathBuf;
 
@@ -29,6 +30,10 @@ pub struct OutArgs {
     /// the target's own periods.
     #[arg(long)]
     pub periods: Option<String>,
+    /// Length unit of the tripartite SVG's PSV and SD (and of newmark-hall's --pgv, --pgd):
+    /// m, cm, mm, in, ft.
+    #[arg(long, default_value = "m")]
+    pub length_unit: LengthUnit,
 }
 
 #[derive(Debug, clap::Subcommand)]
@@ -73,15 +78,12 @@ pub enum DesignKind {
         /// Peak ground acceleration, g.
         #[arg(long, allow_negative_numbers = true)]
         pga: f64,
-        /// Peak ground velocity, length unit per s. Default: 48 in/s per g of PGA (firm ground).
+        /// Peak ground velocity, --length-unit per s. Default: 48 in/s per g of PGA (firm ground).
         #[arg(long, allow_negative_numbers = true)]
         pgv: Option<f64>,
-        /// Peak ground displacement, length unit. Default: 6·PGV²/PGA (firm ground).
+        /// Peak ground displacement, --length-unit. Default: 6·PGV²/PGA (firm ground).
         #[arg(long, allow_negative_numbers = true)]
         pgd: Option<f64>,
-        /// Length unit of --pgv and --pgd: m, cm, mm, in, ft.
-        #[arg(long, default_value = "m")]
-        length_unit: LengthUnit,
         /// Damping ratio (0.05 = 5 %), 0 < damping <= 0.2.
         #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
         damping: f64,
@@ -135,15 +137,15 @@ pub fn run(args: DesignArgs) -> anyhow::Result<Outcome> {
             pga,
             pgv,
             pgd,
-            length_unit,
             damping,
             percentile,
             out,
         } => {
+            let unit = out.length_unit;
             let code = NewmarkHall::new(
                 pga,
-                pgv.map(|v| length_unit.to_m(v)),
-                pgd.map(|d| length_unit.to_m(d)),
+                pgv.map(|v| unit.to_m(v)),
+                pgd.map(|d| unit.to_m(d)),
                 damping,
                 percentile,
             )?;
@@ -161,13 +163,11 @@ pub fn run(args: DesignArgs) -> anyhow::Result<Outcome> {
         }
     };
     target::write(&out.out, &spectrum)?;
-    // PLOT CALL SITE: the tripartite SVG beside the CSV, once the tripartite plot exists.
-    let mut written = vec![out.out.clone()];
-    if let Some(svg) = quakespec::design::plots::design_svg(&spectrum) {
-        let path = out.out.with_extension("svg");
-        quakespec::output::atomic::write(&path, svg.as_bytes())?;
-        written.push(path);
-    }
+    // The tripartite SVG beside the CSV: FILE with the extension .svg.
+    let svg_path = out.out.with_extension("svg");
+    let svg = quakespec::design::plots::design_svg(&spectrum, out.length_unit);
+    quakespec::output::atomic::write(&svg_path, svg.as_bytes())?;
+    let written = [out.out.clone(), svg_path];
     println!("{}", spectrum.label);
     if !corners.is_empty() {
         let c: Vec<String> = corners

@@ -9,7 +9,11 @@ use crate::output::spectra_csv::SpectraTable;
 use crate::plot::chart::{Axis, Chart, LegendPosition, Style, palette};
 use crate::scale::{ASCE7_16_SUITE_FRACTION, ScaleMethod, Scaling};
 use crate::stats::{Measure, SuiteError, SuiteStats, plot_damping, rows_by_record};
-use crate::units::G_MPS2;
+use std::f64::consts::PI;
+
+use crate::plot::Curve;
+use crate::plot::tripartite::tripartite_svg;
+use crate::units::{G_MPS2, LengthUnit};
 
 const WIDTH_PX: f64 = 800.0;
 const HEIGHT_PX: f64 = 600.0;
@@ -78,12 +82,21 @@ pub fn scaled_suite_svg(
     .render_svg())
 }
 
-/// The design spectrum's tripartite SVG, or `None` while no tripartite plot exists.
-///
-/// PLOT CALL SITE: `design` writes `<out>.svg` from this once `crate::plot::tripartite`
-/// is merged (branch `plots`); until then it writes the CSV only.
-pub fn design_svg(_spectrum: &DesignSpectrum) -> Option<String> {
-    None
+/// The design spectrum on tripartite paper (PSV against T, with SD and PSA diagonals),
+/// PSV and SD in `unit`. PSV = PSA·T/(2π); the T = 0 row has no log position.
+pub fn design_svg(spectrum: &DesignSpectrum, unit: LengthUnit) -> String {
+    let points = spectrum
+        .periods_s
+        .iter()
+        .zip(&spectrum.psa_g)
+        .filter(|(t, _)| **t > 0.0)
+        .map(|(&t, &a)| (t, a * G_MPS2 * t / (2.0 * PI)))
+        .collect();
+    let curve = Curve {
+        label: spectrum.label.clone(),
+        points,
+    };
+    tripartite_svg("Design spectrum", &[curve], unit)
 }
 
 fn suite_chart(table: &SpectraTable, stats: &SuiteStats, extras: Extras<'_>) -> Chart {
@@ -321,5 +334,13 @@ mod tests {
         assert!(svg.contains("90 % of target"), "{svg}");
         assert!(svg.contains("range start"));
         assert!(svg.contains("arithmetic mean"));
+    }
+
+    #[test]
+    fn design_tripartite_has_the_spectrum_as_psv() {
+        // PSV = PSA·T/(2π): 1 g at 0.5 s is 9.80665·0.5/(2π) = 0.78039 m/s.
+        let s = DesignSpectrum::new("ASCE", vec![0.0, 0.5, 1.0], vec![0.4, 1.0, 0.6]).unwrap();
+        let svg = design_svg(&s, LengthUnit::M);
+        assert!(svg.contains("<svg") && svg.contains("ASCE"), "{svg}");
     }
 }
