@@ -2,13 +2,17 @@
 //!
 //! The stages, as data flows: [`record`] (files -> validated `Record` in SI units) ->
 //! [`grid`] (periods x damping ratios) -> [`response`] (peak oscillator responses, on a
-//! backend) -> [`spectra`] (SD, SV, SA, PSV, PSA) -> [`output`] (files).
+//! backend) -> [`spectra`] (SD, SV, SA, PSV, PSA) -> [`output`] (files), [`plot`]; then
+//! [`stats`] (suite statistics), [`design`] (code design spectra) and [`scale`].
 
 pub mod bench;
+pub mod design;
 pub mod grid;
 pub mod output;
 pub mod plot;
 pub mod record;
 pub mod response;
+pub mod scale;
 pub mod spectra;
+pub mod stats;
 pub mod units;
