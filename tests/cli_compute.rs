@@ -27,6 +27,7 @@ fn compute_all_sample_records_writes_every_output() {
             "cpu",
             "--damping",
             "0.02,0.05",
+            "--suite",
             "--out",
         ])
         .arg(out.path())
@@ -68,6 +69,27 @@ fn compute_all_sample_records_writes_every_output() {
     let per = lines(&out.path().join("CE58667_2.csv"));
     assert_eq!(per[0], "damping,period_s,sd_m,sv_mps,sa_g,psv_mps,psa_g");
     assert_eq!(per.len(), 1 + 2 * 111);
+    // Default --plots svg: the tripartite and PSA plots and the tripartite coordinates.
+    for ext in ["tripartite.svg", "spectra.svg", "tripartite.csv"] {
+        assert!(
+            out.path().join(format!("CE58667_2.{ext}")).is_file(),
+            "{ext}"
+        );
+    }
+    let tri = lines(&out.path().join("CE58667_2.tripartite.csv"));
+    assert_eq!(tri[0], "period_s,frequency_hz,damping,psv_mps,sd_m,psa_g");
+    // --suite: statistics over the 22 records.
+    let suite = lines(&out.path().join("suite.csv"));
+    assert_eq!(
+        suite[0],
+        "damping,period_s,measure,count,mean,geomean,sigma_ln,min,p16,p50,p84,max"
+    );
+    assert!(
+        suite[1..].iter().all(|l| l.split(',').nth(3) == Some("22")),
+        "{}",
+        suite[1]
+    );
+    assert!(out.path().join("suite.svg").is_file());
     // No temporary files left behind.
     for e in std::fs::read_dir(out.path()).unwrap() {
         let name = e.unwrap().file_name().to_string_lossy().into_owned();

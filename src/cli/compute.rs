@@ -14,7 +14,6 @@ use anyhow::Context;
 use quakespec::grid::{self, OscillatorGrid};
 use quakespec::output::{records_csv::RecordsWriter, spectra_csv};
 use quakespec::plot::{self, Axes, PlotFormat, PlotOptions, RecordLabel};
-use rayon::prelude::*;
 use quakespec::record::{self, FileOutcome, Format, ReadOptions, Record};
 use quakespec::response::gpu::{self, GpuBackend, Precision};
 use quakespec::response::{
@@ -22,6 +21,7 @@ use quakespec::response::{
 };
 use quakespec::spectra;
 use quakespec::units::{AccelUnit, LengthUnit};
+use rayon::prelude::*;
 
 use super::Outcome;
 
@@ -75,6 +75,10 @@ pub struct ComputeArgs {
     /// Axes of <record>.spectra.svg: log or linear.
     #[arg(long, default_value = "log")]
     pub axes: Axes,
+    /// Also write suite statistics of the records computed (suite.csv, suite.svg), as
+    /// `quakespec suite` would.
+    #[arg(long)]
+    pub suite: bool,
     /// Records per batch handed to the backend.
     #[arg(long, default_value_t = 256)]
     pub batch: usize,
@@ -160,27 +164,39 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
                 Ok(peaks) => {
                     let points = spectra::from_peaks(&grid, &peaks);
                     spectra_out.write_record(&r.id, &points)?;
-                    spectra_csv::write_record_file(&args.out.join(format!("{}.csv", r.id)), &points, args.length_unit)?;
+                    spectra_csv::write_record_file(
+                        &args.out.join(format!("{}.csv", r.id)),
+                        &points,
+                        args.length_unit,
+                    )?;
                     records_out.write_record(r)?;
-                    steps += response::oscillator_steps(std::slice::from_ref(r), &grid, opts.tail_s);
+                    steps +=
+                        response::oscillator_steps(std::slice::from_ref(r), &grid, opts.tail_s);
                     done += 1;
                     computed.push((r, points));
                 }
                 Err(e) => {
-                    progress.suspend(|| eprintln!("error: {}: {e} (record skipped)", r.source.display()));
+                    progress.suspend(|| {
+                        eprintln!("error: {}: {e} (record skipped)", r.source.display())
+                    });
                     failed += 1;
                 }
             }
         }
         // Plots are independent per record and cost more than the CSVs: draw them in parallel.
-        computed
-            .par_iter()
-            .try_for_each(|(r, points)| plot::write_record_plots(&args.out, &RecordLabel::from(*r), points, &plot_opts).map(|_| ()))?;
+        computed.par_iter().try_for_each(|(r, points)| {
+            plot::write_record_plots(&args.out, &RecordLabel::from(*r), points, &plot_opts)
+                .map(|_| ())
+        })?;
         progress.inc((records.len() + batch.failures.len() + batch.unrecognized.len()) as u64);
     }
     spectra_out.finish()?;
     records_out.finish()?;
     progress.finish_and_clear();
+    if args.suite && done > 0 {
+        let table = spectra_csv::read(&args.out.join("spectra.csv"))?;
+        quakespec::stats::write_suite(&table, &args.out, None)?;
+    }
     let secs = started.elapsed().as_secs_f64();
     eprintln!(
         "{done} records done, {failed} failed; {steps} oscillator-steps in {secs:.3} s = {:.3e} oscillator-steps/s; backend {} ({why})",

@@ -22,6 +22,7 @@ pub fn write(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     tmp.as_file()
         .sync_all()
         .map_err(|e| OutputError::io(path, e))?;
+    make_readable(tmp.path(), path)?;
     tmp.persist(path)
         .map_err(|e| OutputError::io(path, e.error))?;
     Ok(())

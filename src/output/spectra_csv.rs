@@ -141,15 +141,14 @@ pub struct SpectraTable {
 }
 
 impl SpectraTable {
-    /// Record ids in order of first appearance.
+    /// Record ids in order of first appearance (one pass: suites run to 20,000 records).
     pub fn record_ids(&self) -> Vec<String> {
-        let mut ids: Vec<String> = Vec::new();
-        for r in &self.rows {
-            if ids.last() != Some(&r.record) && !ids.contains(&r.record) {
-                ids.push(r.record.clone());
-            }
-        }
-        ids
+        let mut seen = std::collections::HashSet::new();
+        self.rows
+            .iter()
+            .filter(|r| seen.insert(r.record.as_str()))
+            .map(|r| r.record.clone())
+            .collect()
     }
 
     /// Damping ratios in order of first appearance.
