@@ -80,7 +80,9 @@ pub struct ComputeArgs {
     #[arg(long)]
     pub suite: bool,
     /// Records per batch handed to the backend.
-    #[arg(long, default_value_t = 256)]
+    /// (1024 records of 8000 samples and 333 oscillators fill an H100's 270,000 threads and
+    /// take 65 MB of samples; two batches are in memory at once.)
+    #[arg(long, default_value_t = 1024)]
     pub batch: usize,
 }
 
@@ -158,22 +160,35 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
             }
             other => other?,
         };
-        let mut computed = Vec::with_capacity(records.len());
-        for (r, res) in records.iter().zip(results) {
+        // Spectra, per-record files and plots are independent per record and cost more than
+        // the integration on a GPU: build them in parallel, then append the tidy files in
+        // record order.
+        let written: Vec<(&Record, Result<String, ResponseError>)> = records
+            .par_iter()
+            .zip(results)
+            .map(|(r, res)| -> anyhow::Result<_> {
+                let Ok(peaks) = res else {
+                    return Ok((r, Err(res.unwrap_err())));
+                };
+                let points = spectra::from_peaks(&grid, &peaks);
+                let rows = spectra_csv::value_rows(&points, args.length_unit);
+                spectra_csv::write_record_file_rows(
+                    &args.out.join(format!("{}.csv", r.id)),
+                    &rows,
+                    args.length_unit,
+                )?;
+                plot::write_record_plots(&args.out, &RecordLabel::from(r), &points, &plot_opts)?;
+                Ok((r, Ok(rows)))
+            })
+            .collect::<anyhow::Result<_>>()?;
+        for (r, res) in written {
             match res {
-                Ok(peaks) => {
-                    let points = spectra::from_peaks(&grid, &peaks);
-                    spectra_out.write_record(&r.id, &points)?;
-                    spectra_csv::write_record_file(
-                        &args.out.join(format!("{}.csv", r.id)),
-                        &points,
-                        args.length_unit,
-                    )?;
+                Ok(rows) => {
+                    spectra_out.write_value_rows(&r.id, &rows)?;
                     records_out.write_record(r)?;
                     steps +=
                         response::oscillator_steps(std::slice::from_ref(r), &grid, opts.tail_s);
                     done += 1;
-                    computed.push((r, points));
                 }
                 Err(e) => {
                     progress.suspend(|| {
@@ -183,11 +198,6 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
                 }
             }
         }
-        // Plots are independent per record and cost more than the CSVs: draw them in parallel.
-        computed.par_iter().try_for_each(|(r, points)| {
-            plot::write_record_plots(&args.out, &RecordLabel::from(*r), points, &plot_opts)
-                .map(|_| ())
-        })?;
         progress.inc((records.len() + batch.failures.len() + batch.unrecognized.len()) as u64);
     }
     spectra_out.finish()?;
@@ -297,13 +307,19 @@ fn spawn_reader(files: Vec<PathBuf>, opts: ReadOptions, batch: usize) -> mpsc::I
     let (tx, rx) = mpsc::sync_channel::<Batch>(1);
     std::thread::spawn(move || {
         for chunk in files.chunks(batch) {
+            // Parse the files of a batch in parallel (rayon keeps file order), so parsing keeps
+            // up with a GPU that integrates a batch in milliseconds.
+            let outcomes: Vec<(&PathBuf, FileOutcome)> = chunk
+                .par_iter()
+                .map(|p| (p, record::read_file(p, &opts)))
+                .collect();
             let mut b = Batch {
                 records: Vec::new(),
                 failures: Vec::new(),
                 unrecognized: Vec::new(),
             };
-            for path in chunk {
-                match record::read_file(path, &opts) {
+            for (path, outcome) in outcomes {
+                match outcome {
                     FileOutcome::Records(rs) => b.records.extend(rs),
                     FileOutcome::Unrecognized => b.unrecognized.push(path.clone()),
                     FileOutcome::Failed(e) => b.failures.push(e.to_string()),

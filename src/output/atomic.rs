@@ -6,7 +6,7 @@ use std::path::Path;
 use super::OutputError;
 
 /// Write `bytes` to `path` atomically: a temporary file in the same folder (same file
-/// system, so the rename is atomic), flushed and synced, then renamed over `path`.
+/// system, so the rename is atomic), then renamed over `path`.
 pub fn write(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     let dir = path
         .parent()
@@ -19,9 +19,9 @@ pub fn write(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
         .tempfile_in(dir)
         .map_err(|e| OutputError::io(dir, e))?;
     tmp.write_all(bytes).map_err(|e| OutputError::io(path, e))?;
-    tmp.as_file()
-        .sync_all()
-        .map_err(|e| OutputError::io(path, e))?;
+    // No fsync here: these are the many small per-record files, and an fsync each cost
+    // more than computing them (1000 records: 2.2 s against 0.3 s). The rename still makes
+    // each file appear whole; the streamed tidy files (AtomicFile) are synced.
     make_readable(tmp.path(), path)?;
     tmp.persist(path)
         .map_err(|e| OutputError::io(path, e.error))?;

@@ -60,13 +60,18 @@ impl SpectraWriter {
         record: &str,
         points: &[SpectrumPoint],
     ) -> Result<(), OutputError> {
-        let mut s = String::new();
-        for p in points {
-            s.push_str(&csv_field(record));
-            for f in value_fields(p, self.unit) {
-                s.push(',');
-                s.push_str(&f);
-            }
+        self.write_value_rows(record, &value_rows(points, self.unit))
+    }
+
+    /// Append rows already formatted by [`value_rows`] (in this writer's unit), prefixed with
+    /// the record column. Lets callers format in parallel and write in order.
+    pub fn write_value_rows(&mut self, record: &str, rows: &str) -> Result<(), OutputError> {
+        let id = csv_field(record);
+        let mut s = String::with_capacity(rows.len() + rows.lines().count() * (id.len() + 1));
+        for line in rows.lines() {
+            s.push_str(&id);
+            s.push(',');
+            s.push_str(line);
             s.push('\n');
         }
         self.file
@@ -75,9 +80,24 @@ impl SpectraWriter {
             .map_err(|e| OutputError::io(PathBuf::from("spectra.csv"), e))
     }
 
+    pub fn unit(&self) -> LengthUnit {
+        self.unit
+    }
+
     pub fn finish(self) -> Result<(), OutputError> {
         self.file.commit()
     }
+}
+
+/// The value columns of each point as CSV lines (each ends in a newline), formatted once
+/// for both `spectra.csv` and `<record>.csv` (f64 formatting is their main cost).
+pub fn value_rows(points: &[SpectrumPoint], unit: LengthUnit) -> String {
+    let mut s = String::with_capacity(points.len() * 120);
+    for p in points {
+        s.push_str(&value_fields(p, unit).join(","));
+        s.push('\n');
+    }
+    s
 }
 
 /// Write `<record>.csv`: the spectra of one record, without the `record` column.
@@ -86,12 +106,18 @@ pub fn write_record_file(
     points: &[SpectrumPoint],
     unit: LengthUnit,
 ) -> Result<(), OutputError> {
+    write_record_file_rows(path, &value_rows(points, unit), unit)
+}
+
+/// Write `<record>.csv` from rows formatted by [`value_rows`] in `unit`.
+pub fn write_record_file_rows(
+    path: &Path,
+    rows: &str,
+    unit: LengthUnit,
+) -> Result<(), OutputError> {
     let mut s = value_columns(unit).join(",");
     s.push('\n');
-    for p in points {
-        s.push_str(&value_fields(p, unit).join(","));
-        s.push('\n');
-    }
+    s.push_str(rows);
     super::atomic::write(path, s.as_bytes())
 }
 

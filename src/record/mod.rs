@@ -362,16 +362,17 @@ fn is_known_non_record(p: &Path) -> bool {
 /// Parse a Fortran-style fixed-width field ("  .0100", "1.1365572E-02", "-5.7981615D-03").
 /// Blank fields are `None`.
 pub fn parse_fortran_f64(field: &str) -> Option<Result<f64, String>> {
-    let t = field.trim();
+    let t = field.trim_ascii();
     if t.is_empty() {
         return None;
     }
-    let normalized = t.replace(['D', 'd'], "E");
-    Some(
-        normalized
-            .parse::<f64>()
-            .map_err(|_| format!("'{t}' is not a number")),
-    )
+    // Fortran's D exponent; most files have none, so allocate only when there is one.
+    let parsed = if t.bytes().any(|b| b == b'D' || b == b'd') {
+        t.replace(['D', 'd'], "E").parse::<f64>()
+    } else {
+        t.parse::<f64>()
+    };
+    Some(parsed.map_err(|_| format!("'{t}' is not a number")))
 }
 
 /// Split a line into fixed-width fields of `width` characters (values can touch in
@@ -387,7 +388,14 @@ pub fn fixed_width_fields(line: &str, width: usize) -> impl Iterator<Item = &str
 
 /// Parse one numeric field that sits on 1-based line `line`: it must be a number and finite.
 /// `what` names the value in messages ("acceleration value", "real-header #62").
-pub fn parse_value(path: &Path, line: usize, field: &str, what: &str) -> Result<f64, ReadError> {
+/// `what` names the value for the error message; it is only formatted on error (this runs
+/// once per sample, millions of times a suite).
+pub fn parse_value(
+    path: &Path,
+    line: usize,
+    field: &str,
+    what: &dyn fmt::Display,
+) -> Result<f64, ReadError> {
     match parse_fortran_f64(field) {
         None => Err(ReadError::new(
             path,
@@ -514,7 +522,7 @@ pub fn read_fixed_block(
         let fields: Vec<&str> = fixed_width_fields(line, width).collect();
         for k in 0..expected {
             let field = fields.get(k).copied().unwrap_or("");
-            if field.trim().is_empty() {
+            if field.trim_ascii().is_empty() {
                 return Err(ReadError::new(
                     path,
                     Some(line_no),
@@ -526,9 +534,9 @@ pub fn read_fixed_block(
                     ),
                 ));
             }
-            let what_k = format!(
-                "{what}, value {} (columns {}-{})",
-                values.len() + 1,
+            let n = values.len() + 1;
+            let what_k = format_args!(
+                "{what}, value {n} (columns {}-{})",
                 k * width + 1,
                 (k + 1) * width
             );
@@ -570,7 +578,7 @@ pub fn read_free_values(
 ) -> Result<Vec<f64>, ReadError> {
     let mut values = Vec::with_capacity(expected.unwrap_or(0));
     for (idx, line) in lines.iter().enumerate().skip(start) {
-        for tok in line.split_whitespace() {
+        for tok in line.split_ascii_whitespace() {
             if let Some(n) = expected
                 && values.len() == n
             {
@@ -585,8 +593,13 @@ pub fn read_free_values(
                     ),
                 ));
             }
-            let what_k = format!("{what}, value {}", values.len() + 1);
-            values.push(parse_value(path, idx + 1, tok, &what_k)?);
+            let n = values.len() + 1;
+            values.push(parse_value(
+                path,
+                idx + 1,
+                tok,
+                &format_args!("{what}, value {n}"),
+            )?);
         }
     }
     if let Some(n) = expected

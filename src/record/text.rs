@@ -287,8 +287,8 @@ pub fn read_two_column(
     let mut times = Vec::with_capacity(t.rows.len());
     let mut accel = Vec::with_capacity(t.rows.len());
     for (line, fs) in &t.rows {
-        times.push((*line, parse_value(path, *line, fs[0], "time")?, fs[0]));
-        accel.push(parse_value(path, *line, fs[1], "acceleration")? * unit.to_mps2());
+        times.push((*line, parse_value(path, *line, fs[0], &"time")?, fs[0]));
+        accel.push(parse_value(path, *line, fs[1], &"acceleration")? * unit.to_mps2());
     }
     if times.len() < 2 {
         return Err(ReadError::new(
@@ -337,7 +337,7 @@ pub fn read_one_column(
     let accel = t
         .rows
         .iter()
-        .map(|(line, fs)| Ok(parse_value(path, *line, fs[0], "acceleration")? * unit.to_mps2()))
+        .map(|(line, fs)| Ok(parse_value(path, *line, fs[0], &"acceleration")? * unit.to_mps2()))
         .collect::<Result<Vec<f64>, ReadError>>()?;
     Ok(vec![record(path, Format::Text1, dt, accel, stated)])
 }
