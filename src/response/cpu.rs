@@ -181,6 +181,9 @@ fn run_block(b: &Block, accel: &[f64]) -> [[f64; LANES]; 3] {
     run_block_generic::<false>(b, accel)
 }
 
+/// A record's excitation and the coefficient blocks of its time step.
+type Prepared<'a> = (Cow<'a, [f64]>, Arc<Vec<Block>>);
+
 /// The fast CPU backend.
 #[derive(Debug, Clone, Default)]
 pub struct CpuBackend;
@@ -196,14 +199,13 @@ impl CpuBackend {
     ) -> Vec<RecordPeaks> {
         // Coefficients depend on dt only: suites mostly share a handful of time steps, so
         // build each distinct dt's blocks once (1000 records at one dt: 5 % of run time saved).
-        let mut by_dt: std::collections::HashMap<u64, std::sync::Arc<Vec<Block>>> =
-            std::collections::HashMap::new();
+        let mut by_dt: HashMap<u64, Arc<Vec<Block>>> = HashMap::new();
         for r in records {
             by_dt
                 .entry(r.dt_s.to_bits())
                 .or_insert_with(|| Arc::new(blocks(grid, r.dt_s)));
         }
-        let prepared: Vec<(Cow<'_, [f64]>, Arc<Vec<Block>>)> = records
+        let prepared: Vec<Prepared<'_>> = records
             .par_iter()
             .map(|r| (excitation(r, tail_s), by_dt[&r.dt_s.to_bits()].clone()))
             .collect();
