@@ -434,29 +434,11 @@ mod tests {
     use super::*;
     use crate::design::DesignCode;
     use crate::design::asce7::Asce7;
-    use crate::spectra::SpectrumPoint;
     use crate::units::LengthUnit;
 
     const PERIODS: [f64; 8] = [0.0, 0.1, 0.2, 0.5, 1.0, 2.0, 3.0, 5.0];
 
-    fn pt(period_s: f64, damping: f64, psa_g: f64) -> SpectrumPoint {
-        let w = if period_s > 0.0 {
-            2.0 * std::f64::consts::PI / period_s
-        } else {
-            0.0
-        };
-        let psa = psa_g * G_MPS2;
-        let sd = if w > 0.0 { psa / (w * w) } else { 0.0 };
-        SpectrumPoint {
-            period_s,
-            damping,
-            sd_m: sd,
-            sv_mps: w * sd,
-            sa_mps2: psa,
-            psv_mps: w * sd,
-            psa_mps2: psa,
-        }
-    }
+    use crate::spectra::point_from_psa_g as pt;
 
     fn target() -> DesignSpectrum {
         DesignSpectrum::tabulate(&Asce7::new(1.0, 0.6, 8.0).unwrap(), &PERIODS).unwrap()

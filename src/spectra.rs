@@ -47,6 +47,24 @@ impl SpectrumPoint {
     }
 }
 
+/// A point of an undamped-like spectrum with the given PSA (g): SD = PSA/ω², PSV = SV = ω·SD,
+/// SA = PSA. For tests of the stages after the integration (statistics, scaling, plots).
+#[cfg(test)]
+pub(crate) fn point_from_psa_g(period_s: f64, damping: f64, psa_g: f64) -> SpectrumPoint {
+    let w = if period_s > 0.0 { omega(period_s) } else { 0.0 };
+    let psa = psa_g * G_MPS2;
+    let sd = if w > 0.0 { psa / (w * w) } else { 0.0 };
+    SpectrumPoint {
+        period_s,
+        damping,
+        sd_m: sd,
+        sv_mps: w * sd,
+        sa_mps2: psa,
+        psv_mps: w * sd,
+        psa_mps2: psa,
+    }
+}
+
 /// A record's spectra in grid order (damping-major, period-minor).
 pub fn from_peaks(grid: &OscillatorGrid, peaks: &[Peaks]) -> Vec<SpectrumPoint> {
     grid.oscillators()

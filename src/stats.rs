@@ -379,24 +379,7 @@ mod tests {
         assert!(summarize(&[]).is_none());
     }
 
-    fn point(period_s: f64, damping: f64, psa_g: f64) -> SpectrumPoint {
-        let w = if period_s > 0.0 {
-            2.0 * std::f64::consts::PI / period_s
-        } else {
-            0.0
-        };
-        let psa = psa_g * G_MPS2;
-        let sd = if w > 0.0 { psa / (w * w) } else { 0.0 };
-        SpectrumPoint {
-            period_s,
-            damping,
-            sd_m: sd,
-            sv_mps: w * sd,
-            sa_mps2: psa,
-            psv_mps: w * sd,
-            psa_mps2: psa,
-        }
-    }
+    use crate::spectra::point_from_psa_g as point;
 
     fn table(records: &[(&str, Vec<SpectrumPoint>)]) -> SpectraTable {
         SpectraTable {

@@ -183,11 +183,7 @@ pub fn run(args: DesignArgs) -> anyhow::Result<Outcome> {
     println!(
         "{} periods, {lo}-{hi} s, written to {}",
         spectrum.periods_s.len(),
-        written
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect::<Vec<_>>()
-            .join(", ")
+        super::path_list(&written)
     );
     Ok(Outcome::AllGood)
 }

@@ -56,6 +56,15 @@ impl Outcome {
     }
 }
 
+/// The files a command wrote, for its closing line.
+pub fn path_list(paths: &[std::path::PathBuf]) -> String {
+    paths
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
     match cli.command {
         Command::Compute(a) => compute::run(a),

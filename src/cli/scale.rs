@@ -78,13 +78,6 @@ pub fn run(args: ScaleArgs) -> anyhow::Result<Outcome> {
             worst.misfit_ln_rms
         );
     }
-    println!(
-        "wrote {}",
-        written
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
+    println!("wrote {}", super::path_list(&written));
     Ok(Outcome::AllGood)
 }

@@ -29,11 +29,7 @@ pub fn run(args: SuiteArgs) -> anyhow::Result<Outcome> {
         "{} records, {} damping ratio(s): wrote {}",
         stats::rows_by_record(&table).len(),
         table.dampings().len(),
-        written
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect::<Vec<_>>()
-            .join(", ")
+        super::path_list(&written)
     );
     Ok(Outcome::AllGood)
 }
