@@ -49,13 +49,7 @@ fn peer_nga_west2_rsn8883_psa_within_0_1_percent() {
             .collect();
         for common::TestBackend { label, backend, .. } in common::backends() {
             let peaks = backend
-                .compute(
-                    std::slice::from_ref(&rec),
-                    &grid,
-                    &ResponseOptions::default(),
-                )
-                .unwrap()
-                .remove(0)
+                .compute_one(&rec, &grid, &ResponseOptions::default())
                 .unwrap();
             let pts = spectra::from_peaks(&grid, &peaks);
             let mut worst = 0.0_f64;
@@ -149,13 +143,7 @@ fn boore_smc2psa_cat_pair_psa_and_sa_within_0_3_percent() {
         let rec = common::read(file).remove(0);
         for common::TestBackend { label, backend, .. } in common::backends() {
             let peaks = backend
-                .compute(
-                    std::slice::from_ref(&rec),
-                    &grid,
-                    &ResponseOptions::default(),
-                )
-                .unwrap()
-                .remove(0)
+                .compute_one(&rec, &grid, &ResponseOptions::default())
                 .unwrap();
             let pts = spectra::from_peaks(&grid, &peaks);
             let (mut worst_psa, mut worst_sa) = (0.0_f64, 0.0_f64);

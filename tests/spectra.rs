@@ -57,13 +57,7 @@ fn undamped_sa_equals_psa_and_pseudo_relations() {
     } in common::backends()
     {
         let peaks = backend
-            .compute(
-                std::slice::from_ref(&rec),
-                &grid,
-                &ResponseOptions::default(),
-            )
-            .unwrap()
-            .remove(0)
+            .compute_one(&rec, &grid, &ResponseOptions::default())
             .unwrap();
         for p in spectra::from_peaks(&grid, &peaks) {
             let w = 2.0 * std::f64::consts::PI / p.period_s;
@@ -115,13 +109,7 @@ fn period_limits_pga_pgv_pgd() {
         } in common::backends()
         {
             let peaks = backend
-                .compute(
-                    std::slice::from_ref(&rec),
-                    &grid,
-                    &ResponseOptions::default(),
-                )
-                .unwrap()
-                .remove(0)
+                .compute_one(&rec, &grid, &ResponseOptions::default())
                 .unwrap();
             let pts = spectra::from_peaks(&grid, &peaks);
             let short = pts[0];
@@ -167,11 +155,7 @@ fn newmark_substepped_within_half_percent_of_exact() {
             method,
             ..Default::default()
         };
-        let nm = CpuBackend
-            .compute(std::slice::from_ref(&rec), &grid, &opts)
-            .unwrap()
-            .remove(0)
-            .unwrap();
+        let nm = CpuBackend.compute_one(&rec, &grid, &opts).unwrap();
         let mut worst = 0.0_f64;
         for (i, (a, b)) in nm.iter().zip(&exact).enumerate() {
             let o = grid.oscillator(i);
@@ -210,25 +194,17 @@ fn tail_never_lowers_peaks() {
     .unwrap();
     for common::TestBackend { label, backend, .. } in common::backends() {
         let plain = backend
-            .compute(
-                std::slice::from_ref(&rec),
-                &grid,
-                &ResponseOptions::default(),
-            )
-            .unwrap()
-            .remove(0)
+            .compute_one(&rec, &grid, &ResponseOptions::default())
             .unwrap();
         let tailed = backend
-            .compute(
-                std::slice::from_ref(&rec),
+            .compute_one(
+                &rec,
                 &grid,
                 &ResponseOptions {
                     tail_s: 20.0,
                     ..Default::default()
                 },
             )
-            .unwrap()
-            .remove(0)
             .unwrap();
         let mut most = (0.0_f64, 0.0_f64);
         for (i, (a, b)) in plain.iter().zip(&tailed).enumerate() {

@@ -119,6 +119,21 @@ pub trait Backend: Send + Sync {
         grid: &OscillatorGrid,
         opts: &ResponseOptions,
     ) -> Result<Vec<Result<RecordPeaks, ResponseError>>, ResponseError>;
+
+    /// Peaks for a single record: a batch of one, its error folded in.
+    fn compute_one(
+        &self,
+        record: &Record,
+        grid: &OscillatorGrid,
+        opts: &ResponseOptions,
+    ) -> Result<RecordPeaks, ResponseError> {
+        let mut out = self.compute(std::slice::from_ref(record), grid, opts)?;
+        out.pop().unwrap_or_else(|| {
+            Err(ResponseError::Unsupported(
+                "backend returned no result".into(),
+            ))
+        })
+    }
 }
 
 /// The ground acceleration the oscillators see: the record, then `tail_s` of zeros (the
