@@ -9,7 +9,8 @@
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use quakespec::response::gpu::{GpuBackend, Precision, standard_workload};
+use quakespec::bench::Workload;
+use quakespec::response::gpu::{GpuBackend, Precision};
 use quakespec::response::{Backend, ResponseOptions, oscillator_steps};
 
 fn gpu(c: &mut Criterion) {
@@ -29,7 +30,12 @@ fn gpu(c: &mut Criterion) {
             } else {
                 100
             });
-        let (records, grid) = standard_workload(n_records, 8000);
+        // The same workload as `quakespec bench` and benches/cpu.rs (src/bench.rs).
+        let w = Workload {
+            records: n_records,
+            ..Workload::default()
+        };
+        let (records, grid) = (w.records(), w.grid());
         let opts = ResponseOptions::default();
         let steps = oscillator_steps(&records, &grid, opts.tail_s);
         eprintln!(

@@ -27,8 +27,8 @@ use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant};
 
 use self::layout::{BatchLimits, Packed, Params, Real};
-use crate::grid::{NGA_WEST2_PERIODS_S, OscillatorGrid};
-use crate::record::{Format, Record, RecordMeta};
+use crate::grid::OscillatorGrid;
+use crate::record::Record;
 use crate::response::{
     Backend, Method, RecordPeaks, ResponseError, ResponseOptions, oscillator_steps,
 };
@@ -889,57 +889,6 @@ pub fn bench_gpu(
         end_to_end_steps_per_s: steps as f64 / end_to_end.as_secs_f64(),
         dispatch_steps_per_s: dispatch_rate,
     })
-}
-
-/// A deterministic broadband acceleration record, m/s²: white noise (a fixed-seed
-/// xorshift) smoothed by a two-pole low-pass near 10 Hz, under a build-up/decay envelope
-/// (Saragoni–Hart shape), scaled to a PGA of about 0.3 g. Energy over 0.05–20 s periods, so
-/// every oscillator of the NGA-West2 grid responds.
-pub fn synthetic_record(id: &str, npts: usize, dt_s: f64, seed: u64) -> Record {
-    let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
-    let mut noise = move || {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
-    // Two cascaded one-pole low-passes at fc = 10 Hz (coefficient exp(−2π fc dt)).
-    let p = (-2.0 * std::f64::consts::PI * 10.0 * dt_s).exp();
-    let (mut y1, mut y2) = (0.0, 0.0);
-    let duration = npts as f64 * dt_s;
-    let mut accel: Vec<f64> = (0..npts)
-        .map(|k| {
-            y1 = p * y1 + (1.0 - p) * noise();
-            y2 = p * y2 + (1.0 - p) * y1;
-            let t = k as f64 * dt_s / duration; // 0..1
-            let env = (t / 0.15).powi(2) * (-(t - 0.15).max(0.0) / 0.3).exp();
-            env.min(1.0) * y2
-        })
-        .collect();
-    let pga = accel.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
-    let scale = if pga > 0.0 { 0.3 * 9.80665 / pga } else { 0.0 };
-    accel.iter_mut().for_each(|a| *a *= scale);
-    Record {
-        id: id.to_string(),
-        source: "synthetic".into(),
-        format: Format::Text1,
-        component: None,
-        dt_s,
-        accel_mps2: accel,
-        meta: RecordMeta::default(),
-    }
-}
-
-/// The standard benchmark workload: `n_records` synthetic records of `npts` samples at
-/// 0.01 s (100 × 8000 in the standard case) on the 111 NGA-West2 periods × damping 0.02,
-/// 0.05, 0.1.
-pub fn standard_workload(n_records: usize, npts: usize) -> (Vec<Record>, OscillatorGrid) {
-    let records = (0..n_records)
-        .map(|i| synthetic_record(&format!("syn{i:03}"), npts, 0.01, i as u64 + 1))
-        .collect();
-    let grid = OscillatorGrid::new(NGA_WEST2_PERIODS_S.to_vec(), vec![0.02, 0.05, 0.1])
-        .expect("the standard grid is valid");
-    (records, grid)
 }
 
 #[cfg(test)]

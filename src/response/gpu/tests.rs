@@ -7,9 +7,52 @@ use std::sync::OnceLock;
 
 use super::layout::{self, BatchLimits, OscF32, OscF64, Params, Span, StateF32, StateF64};
 use super::*;
-use crate::record::{FileOutcome, ReadOptions};
+use crate::record::{FileOutcome, Format, ReadOptions, RecordMeta};
 use crate::response::cpu::CpuBackend;
 use crate::response::{Peaks, reference};
+
+/// A deterministic broadband acceleration record, m/s²: white noise (a fixed-seed
+/// xorshift) smoothed by a two-pole low-pass near 10 Hz, under a build-up/decay envelope
+/// (Saragoni–Hart shape), scaled to a PGA of about 0.3 g. Energy over 0.05–20 s periods, so
+/// every oscillator of the NGA-West2 grid responds.
+fn synthetic_record(id: &str, npts: usize, dt_s: f64, seed: u64) -> Record {
+    let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    let mut noise = move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    // Two cascaded one-pole low-passes at fc = 10 Hz (coefficient exp(−2π fc dt)).
+    let p = (-2.0 * std::f64::consts::PI * 10.0 * dt_s).exp();
+    let (mut y1, mut y2) = (0.0, 0.0);
+    let duration = npts as f64 * dt_s;
+    let mut accel: Vec<f64> = (0..npts)
+        .map(|k| {
+            y1 = p * y1 + (1.0 - p) * noise();
+            y2 = p * y2 + (1.0 - p) * y1;
+            let t = k as f64 * dt_s / duration; // 0..1
+            let env = (t / 0.15).powi(2) * (-(t - 0.15).max(0.0) / 0.3).exp();
+            env.min(1.0) * y2
+        })
+        .collect();
+    let pga = accel.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
+    let scale = if pga > 0.0 {
+        0.3 * crate::units::G_MPS2 / pga
+    } else {
+        0.0
+    };
+    accel.iter_mut().for_each(|a| *a *= scale);
+    Record {
+        id: id.to_string(),
+        source: "synthetic".into(),
+        format: Format::Text1,
+        component: None,
+        dt_s,
+        accel_mps2: accel,
+        meta: RecordMeta::default(),
+    }
+}
 
 /// The shared backend for `precision`, or `None` (after saying why) when this machine has
 /// no suitable adapter and `QUAKESPEC_REQUIRE_GPU` is not `1`.
@@ -531,18 +574,17 @@ fn kernel_f32_matches_its_mirror() {
     compare_all("kernel f32 vs mirror", &recs, &grid, &got, &want, 1e-6);
 }
 
-#[test]
-fn gpu_matches_the_cpu_on_synthetic_records() {
+/// Each GPU precision against the CPU f64 backend on `recs`, within its tolerance.
+fn assert_gpu_matches_cpu(what: &str, recs: &[Record]) {
     let grid = test_grid();
-    let recs = synthetic_set();
     let opts = ResponseOptions::default();
-    let cpu = ok_peaks(CpuBackend.compute(&recs, &grid, &opts).unwrap());
+    let cpu = ok_peaks(CpuBackend.compute(recs, &grid, &opts).unwrap());
     for (p, tol) in [(Precision::F32, 2e-5), (Precision::F64, 1e-11)] {
         let Some(gpu) = gpu_or_skip(p) else { continue };
-        let got = ok_peaks(gpu.compute(&recs, &grid, &opts).unwrap());
+        let got = ok_peaks(gpu.compute(recs, &grid, &opts).unwrap());
         compare_all(
-            &format!("gpu {p} vs cpu f64, synthetic"),
-            &recs,
+            &format!("gpu {p} vs cpu f64, {what}"),
+            recs,
             &grid,
             &got,
             &cpu,
@@ -552,23 +594,13 @@ fn gpu_matches_the_cpu_on_synthetic_records() {
 }
 
 #[test]
+fn gpu_matches_the_cpu_on_synthetic_records() {
+    assert_gpu_matches_cpu("synthetic", &synthetic_set());
+}
+
+#[test]
 fn gpu_matches_the_cpu_on_real_records() {
-    let grid = test_grid();
-    let recs = peer_records();
-    let opts = ResponseOptions::default();
-    let cpu = ok_peaks(CpuBackend.compute(&recs, &grid, &opts).unwrap());
-    for (p, tol) in [(Precision::F32, 2e-5), (Precision::F64, 1e-11)] {
-        let Some(gpu) = gpu_or_skip(p) else { continue };
-        let got = ok_peaks(gpu.compute(&recs, &grid, &opts).unwrap());
-        compare_all(
-            &format!("gpu {p} vs cpu f64, PEER records"),
-            &recs,
-            &grid,
-            &got,
-            &cpu,
-            tol,
-        );
-    }
+    assert_gpu_matches_cpu("PEER records", &peer_records());
 }
 
 /// Records packed together (mixed dt, mixed lengths, a tail) give what each gives alone:
@@ -755,7 +787,12 @@ fn bench_gpu_reports_both_rates() {
     if gpu_or_skip(Precision::F32).is_none() {
         return;
     }
-    let (records, grid) = standard_workload(2, 2000);
+    let w = crate::bench::Workload {
+        records: 2,
+        samples: 2000,
+        ..Default::default()
+    };
+    let (records, grid) = (w.records(), w.grid());
     let f = bench_gpu(&records, &grid, Precision::F32).unwrap();
     assert_eq!(f.oscillator_steps, 2 * 1999 * 333);
     for rate in [f.end_to_end_steps_per_s, f.dispatch_steps_per_s] {
