@@ -80,10 +80,6 @@ impl SpectraWriter {
             .map_err(|e| OutputError::io(PathBuf::from("spectra.csv"), e))
     }
 
-    pub fn unit(&self) -> LengthUnit {
-        self.unit
-    }
-
     pub fn finish(self) -> Result<(), OutputError> {
         self.file.commit()
     }
@@ -98,15 +94,6 @@ pub fn value_rows(points: &[SpectrumPoint], unit: LengthUnit) -> String {
         s.push('\n');
     }
     s
-}
-
-/// Write `<record>.csv`: the spectra of one record, without the `record` column.
-pub fn write_record_file(
-    path: &Path,
-    points: &[SpectrumPoint],
-    unit: LengthUnit,
-) -> Result<(), OutputError> {
-    write_record_file_rows(path, &value_rows(points, unit), unit)
 }
 
 /// Write `<record>.csv` from rows formatted by [`value_rows`] in `unit`.
