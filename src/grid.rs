@@ -15,6 +15,11 @@ pub const NGA_WEST2_PERIODS_S: [f64; 111] = [
     7.0, 7.5, 8.0, 8.5, 9.0, 9.5, 10.0, 11.0, 12.0, 13.0, 14.0, 15.0, 20.0,
 ];
 
+/// The most periods a `log:` spec or a period file may give: far beyond any spectrum an
+/// engineer plots (the NGA-West2 grid has 111), and it keeps a typo such as
+/// `log:0.01:10:1e9` from asking for gigabytes before any record is read.
+pub const MAX_PERIODS: usize = 100_000;
+
 /// A bad `--periods` or `--damping` value.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{0}")]
@@ -43,6 +48,9 @@ impl OscillatorGrid {
         if dampings.is_empty() {
             return Err(GridError("no damping ratios given".into()));
         }
+        // Library users build grids directly: the same rules as the parsers.
+        let periods_s = check_unique(periods_s, "period", "s", None)?;
+        let dampings = check_unique(dampings, "damping ratio", "", None)?;
         for &t in &periods_s {
             if !t.is_finite() || t < 0.0 {
                 return Err(GridError(format!(
@@ -95,20 +103,25 @@ pub fn parse_periods(spec: &str) -> Result<Vec<f64>, GridError> {
         let parts: Vec<&str> = rest.split(':').collect();
         if parts.len() != 3 {
             return Err(GridError(format!(
-                "--periods '{spec}': expected log:MIN:MAX:COUNT, e.g. log:0.01:10:100"
+                "'{spec}': expected log:MIN:MAX:COUNT, e.g. log:0.01:10:100"
             )));
         }
         let min = parse_number(parts[0], "MIN")?;
         let max = parse_number(parts[1], "MAX")?;
         let count: usize = parts[2].trim().parse().map_err(|_| {
             GridError(format!(
-                "--periods '{spec}': COUNT '{}' is not a whole number",
+                "'{spec}': COUNT '{}' is not a whole number",
                 parts[2]
             ))
         })?;
         if !(min > 0.0 && max > min) || count < 2 {
             return Err(GridError(format!(
-                "--periods '{spec}': need 0 < MIN < MAX and COUNT >= 2"
+                "'{spec}': need 0 < MIN < MAX and COUNT >= 2"
+            )));
+        }
+        if count > MAX_PERIODS {
+            return Err(GridError(format!(
+                "'{spec}': COUNT {count} is more than the {MAX_PERIODS} periods a grid may have"
             )));
         }
         let (lmin, lmax) = (min.ln(), max.ln());
@@ -118,45 +131,117 @@ pub fn parse_periods(spec: &str) -> Result<Vec<f64>, GridError> {
         // Both ends exactly as given, not as exp(ln(x)) rounds them.
         v[0] = min;
         v[count - 1] = max;
-        return Ok(v);
+        // MIN and MAX so close that neighbours round to the same f64.
+        return check_unique(v, "period", "s", None);
     }
     if let Some(file) = spec.strip_prefix('@') {
         return read_period_file(Path::new(file));
     }
-    spec.split(',')
+    let v = spec
+        .split(',')
         .map(|s| parse_number(s, "period"))
-        .collect::<Result<Vec<_>, _>>()
-        .and_then(check_periods)
+        .collect::<Result<Vec<_>, _>>()?;
+    check_periods(v, None)
 }
 
 fn read_period_file(path: &Path) -> Result<Vec<f64>, GridError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| GridError(format!("--periods @{}: cannot read: {e}", path.display())))?;
+    let bytes = std::fs::read(path)
+        .map_err(|e| GridError(format!("@{}: cannot read: {e}", path.display())))?;
+    parse_period_list(
+        &String::from_utf8_lossy(&bytes),
+        &path.display().to_string(),
+    )
+}
+
+/// The periods of a period file's text (one a line; blank lines and `#` comments ignored;
+/// `\n`, `\r\n` or `\r` line ends; a UTF-8 BOM ignored). `name` labels messages
+/// (`NAME:LINE: ...`).
+pub fn parse_period_list(text: &str, name: &str) -> Result<Vec<f64>, GridError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut v = Vec::new();
-    for (i, line) in text.lines().enumerate() {
+    for (i, line) in lines_any_ending(text).enumerate() {
         let t = line.split('#').next().unwrap_or("").trim();
         if t.is_empty() {
             continue;
         }
         let p: f64 = t.parse().map_err(|_| {
             GridError(format!(
-                "{}:{}: '{t}' is not a period in seconds",
-                path.display(),
+                "{name}:{}: '{t}' is not a period in seconds",
                 i + 1
             ))
         })?;
         v.push(p);
+        if v.len() > MAX_PERIODS {
+            return Err(GridError(format!(
+                "{name}:{}: more than the {MAX_PERIODS} periods a grid may have",
+                i + 1
+            )));
+        }
     }
     if v.is_empty() {
-        return Err(GridError(format!("{}: no periods in file", path.display())));
+        return Err(GridError(format!("{name}: no periods in file")));
     }
-    check_periods(v)
+    check_periods(v, Some(name))
 }
 
-fn check_periods(v: Vec<f64>) -> Result<Vec<f64>, GridError> {
+/// Lines ended by `\n`, `\r\n` or a lone `\r` (old Mac files).
+fn lines_any_ending(text: &str) -> impl Iterator<Item = &str> {
+    let mut rest = Some(text);
+    std::iter::from_fn(move || {
+        let s = rest?;
+        match s.find(['\n', '\r']) {
+            Some(i) => {
+                let skip = if s[i..].starts_with("\r\n") { 2 } else { 1 };
+                rest = Some(&s[i + skip..]);
+                Some(&s[..i])
+            }
+            None => {
+                rest = None;
+                Some(s)
+            }
+        }
+    })
+}
+
+fn check_periods(v: Vec<f64>, source: Option<&str>) -> Result<Vec<f64>, GridError> {
     if let Some(&bad) = v.iter().find(|t| !t.is_finite() || **t < 0.0) {
         return Err(GridError(format!(
-            "period {bad} s is not allowed: periods must be >= 0 (0 means PGA)"
+            "{}period {bad} s is not allowed: periods must be >= 0 (0 means PGA)",
+            prefix(source)
+        )));
+    }
+    check_unique(v, "period", "s", source)
+}
+
+/// `"NAME: "` for messages about values read from a file, nothing for a command-line list
+/// (the caller names the option).
+fn prefix(source: Option<&str>) -> String {
+    source.map(|s| format!("{s}: ")).unwrap_or_default()
+}
+
+/// Refuse a value given twice: every period and damping ratio names one column of results,
+/// so a repeat would write two rows that `suite` cannot tell apart. `source` names the file
+/// the values came from, if any.
+fn check_unique(
+    v: Vec<f64>,
+    kind: &str,
+    unit: &str,
+    source: Option<&str>,
+) -> Result<Vec<f64>, GridError> {
+    let mut order: Vec<usize> = (0..v.len()).collect();
+    order.sort_by(|&a, &b| v[a].total_cmp(&v[b]).then(a.cmp(&b)));
+    if let Some(w) = order.windows(2).find(|w| v[w[0]] == v[w[1]]) {
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        return Err(GridError(format!(
+            "{}{kind} {}{unit} is given twice (values {} and {} of the list): give each {kind} once",
+            prefix(source),
+            v[w[0]],
+            w[0] + 1,
+            w[1] + 1
         )));
     }
     Ok(v)
@@ -181,7 +266,7 @@ pub fn parse_dampings(spec: &str) -> Result<Vec<f64>, GridError> {
             )));
         }
     }
-    Ok(v)
+    check_unique(v, "damping ratio", "", None)
 }
 
 #[cfg(test)]
@@ -213,6 +298,41 @@ mod tests {
         assert!(parse_periods("0.1,abc").is_err());
         assert!(parse_periods("log:1:0.1:5").is_err());
         assert!(parse_periods("log:0.1:1").is_err());
+        let e = parse_periods("log:0.01:10:1000000000000").unwrap_err();
+        assert!(e.0.contains("100000 periods"), "{e}");
+    }
+
+    #[test]
+    fn repeated_values_are_refused_naming_them() {
+        let e = parse_periods("0.1,0.5,0.10").unwrap_err();
+        assert!(
+            e.0.contains("period 0.1 s is given twice (values 1 and 3"),
+            "{e}"
+        );
+        let e = parse_dampings("0.05,0.02,0.050").unwrap_err();
+        assert!(e.0.contains("damping ratio 0.05 is given twice"), "{e}");
+        assert!(OscillatorGrid::new(vec![1.0, 1.0], vec![0.05]).is_err());
+        // Distinct values that print alike are distinct.
+        assert_eq!(parse_periods("0.1,0.1000000000000001").unwrap().len(), 2);
+        assert!(parse_period_list("0.2\n0.2\n", "f").is_err());
+    }
+
+    #[test]
+    fn period_lists_take_any_line_ending_and_a_bom() {
+        let want = vec![0.1, 0.2, 0.3];
+        for text in [
+            "0.1\n0.2\n0.3\n",
+            "0.1\r\n0.2\r\n0.3",
+            "0.1\r0.2\r0.3\r",
+            "\u{feff}0.1\n0.2\n0.3",
+        ] {
+            assert_eq!(parse_period_list(text, "f").unwrap(), want, "{text:?}");
+        }
+        // Line numbers count a CRLF once and a lone CR once.
+        let e = parse_period_list("0.1\r\n0.2\r\nx\r\n", "f").unwrap_err();
+        assert!(e.0.contains("f:3:"), "{e}");
+        let e = parse_period_list("0.1\r0.2\rx", "f").unwrap_err();
+        assert!(e.0.contains("f:3:"), "{e}");
     }
 
     #[test]

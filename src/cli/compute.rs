@@ -35,10 +35,10 @@ pub struct ComputeArgs {
     pub out: PathBuf,
     /// Periods: nga-west2 (111 periods, 0.01-20 s), log:MIN:MAX:COUNT, a comma list, or @FILE.
     /// Period 0 means PGA.
-    #[arg(long, default_value = "nga-west2")]
+    #[arg(long, default_value = "nga-west2", allow_hyphen_values = true)]
     pub periods: String,
     /// Damping ratios, comma list (0.05 = 5 % of critical).
-    #[arg(long, default_value = "0.05")]
+    #[arg(long, default_value = "0.05", allow_hyphen_values = true)]
     pub damping: String,
     /// Backend: auto (a hardware GPU when one is found, else the CPU), gpu, or cpu.
     #[arg(long, default_value = "auto")]
@@ -95,8 +95,8 @@ struct Batch {
 
 pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
     let grid = OscillatorGrid::new(
-        grid::parse_periods(&args.periods)?,
-        grid::parse_dampings(&args.damping)?,
+        grid::parse_periods(&args.periods).context("--periods")?,
+        grid::parse_dampings(&args.damping).context("--damping")?,
     )?;
     let opts = response_options(&args)?;
     let read_opts = ReadOptions {
