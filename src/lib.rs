@@ -12,6 +12,7 @@ pub mod output;
 pub mod plot;
 pub mod record;
 pub mod response;
+pub mod run;
 pub mod scale;
 pub mod spectra;
 pub mod stats;

@@ -11,6 +11,7 @@ pub mod coefficients;
 pub mod cpu;
 pub mod gpu;
 pub mod newmark;
+pub mod pipeline;
 pub mod reference;
 
 use std::fmt;
@@ -100,6 +101,9 @@ pub enum ResponseError {
     Unstable(String),
     #[error("GPU: {0}")]
     Gpu(String),
+    /// A panic caught while computing one record (a bug, reported as that record's failure).
+    #[error("{0}")]
+    Internal(String),
 }
 
 /// Peaks of every oscillator of the grid for one record, in grid order

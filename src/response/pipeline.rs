@@ -1,0 +1,275 @@
+//! Streaming a suite through a backend: read the next batch while this one integrates, and
+//! never let one input sink the others.
+//!
+//! - [`ReadAhead`] reads items (files) on a background thread a batch at a time, the items
+//!   of a batch in parallel (rayon, results in item order), at most one batch ahead, so a
+//!   20,000-file suite never has more than two batches in memory. A batch closes at a count
+//!   or at a total weight (file bytes), so a folder of huge files cannot fill memory either.
+//!   A panic while reading one item becomes that item's [`Panicked`] result: the batch goes
+//!   on.
+//! - [`compute_isolated`] runs a batch on a backend; if the backend panics, the records are
+//!   run one at a time so the panic is pinned to its record, which fails alone.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::mpsc;
+use std::thread::JoinHandle;
+
+use rayon::prelude::*;
+
+use super::{Backend, RecordPeaks, ResponseError, ResponseOptions};
+use crate::grid::OscillatorGrid;
+use crate::record::Record;
+use crate::run::interrupt::Interrupt;
+
+/// What a panic said, for the failure message (a panic is a bug in quakespec: the message
+/// asks for a report).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Panicked(pub String);
+
+impl std::fmt::Display for Panicked {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "internal error ({}): this is a bug in quakespec, please report it with this file",
+            self.0
+        )
+    }
+}
+
+fn panic_message(p: Box<dyn std::any::Any + Send>) -> Panicked {
+    let msg = p
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "panic".into());
+    Panicked(msg)
+}
+
+/// Run `f`, turning a panic into [`Panicked`].
+pub fn catch<T>(f: impl FnOnce() -> T) -> Result<T, Panicked> {
+    catch_unwind(AssertUnwindSafe(f)).map_err(panic_message)
+}
+
+/// Where a batch closes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BatchBounds {
+    /// Items per batch.
+    pub items: usize,
+    /// Total weight per batch (file bytes); a single heavier item is a batch alone.
+    pub weight: u64,
+}
+
+/// Split `weights` into consecutive batches within `bounds`: index ranges.
+pub fn plan_batches(weights: &[u64], bounds: BatchBounds) -> Vec<std::ops::Range<usize>> {
+    let items = bounds.items.max(1);
+    let mut out = Vec::new();
+    let (mut start, mut w) = (0, 0_u64);
+    for (i, &wi) in weights.iter().enumerate() {
+        if i > start && (i - start == items || w.saturating_add(wi) > bounds.weight) {
+            out.push(start..i);
+            start = i;
+            w = 0;
+        }
+        w = w.saturating_add(wi);
+    }
+    if start < weights.len() {
+        out.push(start..weights.len());
+    }
+    out
+}
+
+/// One batch read: each item's index and what reading it gave.
+pub type ReadBatch<T> = Vec<(usize, Result<T, Panicked>)>;
+
+/// Batches read on a background thread, one ahead of the consumer.
+pub struct ReadAhead<T> {
+    rx: Option<mpsc::Receiver<ReadBatch<T>>>,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl<T: Send + 'static> ReadAhead<T> {
+    /// Read `items` in the batches `plan_batches(weights, bounds)` gives. Reading stops
+    /// early once `stop` is raised (the batch being read is dropped).
+    pub fn start<I, F>(
+        items: Vec<I>,
+        weights: &[u64],
+        bounds: BatchBounds,
+        stop: Interrupt,
+        read: F,
+    ) -> Self
+    where
+        I: Sync + Send + 'static,
+        F: Fn(&I) -> T + Sync + Send + 'static,
+    {
+        let ranges = plan_batches(weights, bounds);
+        let (tx, rx) = mpsc::sync_channel::<ReadBatch<T>>(1);
+        let thread = std::thread::spawn(move || {
+            for range in ranges {
+                if stop.raised() {
+                    return;
+                }
+                let batch: ReadBatch<T> = items[range.clone()]
+                    .par_iter()
+                    .zip(range)
+                    .map(|(item, i)| (i, catch(|| read(item))))
+                    .collect();
+                if stop.raised() || tx.send(batch).is_err() {
+                    return;
+                }
+            }
+        });
+        ReadAhead {
+            rx: Some(rx),
+            thread: Some(thread),
+        }
+    }
+}
+
+impl<T> Iterator for ReadAhead<T> {
+    type Item = ReadBatch<T>;
+    fn next(&mut self) -> Option<Self::Item> {
+        self.rx.as_ref()?.recv().ok()
+    }
+}
+
+impl<T> Drop for ReadAhead<T> {
+    fn drop(&mut self) {
+        // Hang up first so a reader blocked on a full channel returns, then wait for it:
+        // the process must not exit while it still has files open.
+        drop(self.rx.take());
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+/// Peaks for a batch, one result per record. A panic inside the backend is retried record
+/// by record so it fails only the record that causes it (reported as
+/// [`ResponseError::Internal`]); a batch-wide error (a GPU failure) is returned as is.
+pub fn compute_isolated(
+    backend: &dyn Backend,
+    records: &[Record],
+    grid: &OscillatorGrid,
+    opts: &ResponseOptions,
+) -> Result<Vec<Result<RecordPeaks, ResponseError>>, ResponseError> {
+    match catch(|| backend.compute(records, grid, opts)) {
+        Ok(r) => r,
+        Err(_) if records.len() > 1 => Ok(records
+            .iter()
+            .map(|r| {
+                catch(|| backend.compute_one(r, grid, opts))
+                    .unwrap_or_else(|p| Err(ResponseError::Internal(p.to_string())))
+            })
+            .collect()),
+        Err(p) => Ok(vec![Err(ResponseError::Internal(p.to_string()))]),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::record::{Format, RecordMeta};
+    use crate::response::Peaks;
+
+    #[test]
+    fn batches_close_at_a_count_or_a_weight() {
+        let b = |items, weight| BatchBounds { items, weight };
+        assert_eq!(plan_batches(&[1; 5], b(2, 100)), vec![0..2, 2..4, 4..5]);
+        assert_eq!(plan_batches(&[4, 4, 4, 1], b(10, 8)), vec![0..2, 2..4]);
+        // One item heavier than the bound is a batch of its own, never an empty batch.
+        assert_eq!(plan_batches(&[1, 50, 1], b(10, 8)), vec![0..1, 1..2, 2..3]);
+        assert!(plan_batches(&[], b(10, 8)).is_empty());
+    }
+
+    #[test]
+    fn a_panicking_item_fails_alone_and_order_is_kept() {
+        let items: Vec<u32> = (0..25).collect();
+        let weights = vec![1; items.len()];
+        let bounds = BatchBounds {
+            items: 4,
+            weight: u64::MAX,
+        };
+        let got: Vec<(usize, Result<u32, Panicked>)> =
+            ReadAhead::start(items, &weights, bounds, Interrupt::none(), |&i| {
+                if i == 7 {
+                    panic!("bad item {i}");
+                }
+                i * 10
+            })
+            .flatten()
+            .collect();
+        assert_eq!(got.len(), 25);
+        for (k, (i, r)) in got.iter().enumerate() {
+            assert_eq!(*i, k);
+            match r {
+                Ok(v) => assert_eq!(*v, k as u32 * 10),
+                Err(p) => {
+                    assert_eq!(k, 7);
+                    assert_eq!(p.0, "bad item 7");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_raised_interrupt_stops_reading() {
+        let stop = Interrupt::none();
+        let items: Vec<u32> = (0..1000).collect();
+        let weights = vec![1; items.len()];
+        let bounds = BatchBounds {
+            items: 10,
+            weight: u64::MAX,
+        };
+        let mut ahead = ReadAhead::start(items, &weights, bounds, stop.clone(), |&i| i);
+        assert_eq!(ahead.next().unwrap().len(), 10);
+        stop.raise(2);
+        // At most the batch already queued and the one being read arrive.
+        assert!(ahead.by_ref().count() <= 2);
+    }
+
+    struct PanicsOn(&'static str);
+    impl Backend for PanicsOn {
+        fn describe(&self) -> String {
+            "test".into()
+        }
+        fn compute(
+            &self,
+            records: &[Record],
+            grid: &OscillatorGrid,
+            _: &ResponseOptions,
+        ) -> Result<Vec<Result<RecordPeaks, ResponseError>>, ResponseError> {
+            assert!(records.iter().all(|r| r.id != self.0), "boom");
+            Ok(records
+                .iter()
+                .map(|r| {
+                    Ok(vec![
+                        Peaks {
+                            sd_m: r.accel_mps2[1],
+                            ..Peaks::default()
+                        };
+                        grid.len()
+                    ])
+                })
+                .collect())
+        }
+    }
+
+    #[test]
+    fn a_backend_panic_fails_only_its_record() {
+        let rec = |id: &str, a: f64| Record {
+            id: id.into(),
+            source: id.into(),
+            format: Format::Text2,
+            component: None,
+            dt_s: 0.01,
+            accel_mps2: vec![0.0, a],
+            meta: RecordMeta::default(),
+        };
+        let recs = vec![rec("a", 1.0), rec("bad", 2.0), rec("c", 3.0)];
+        let grid = OscillatorGrid::new(vec![1.0], vec![0.05]).unwrap();
+        let out = compute_isolated(&PanicsOn("bad"), &recs, &grid, &Default::default()).unwrap();
+        assert_eq!(out[0].as_ref().unwrap()[0].sd_m, 1.0);
+        assert!(matches!(&out[1], Err(ResponseError::Internal(m)) if m.contains("boom")));
+        assert_eq!(out[2].as_ref().unwrap()[0].sd_m, 3.0);
+    }
+}

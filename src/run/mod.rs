@@ -1,0 +1,9 @@
+//! A compute run as a whole: which inputs a shard covers ([`shard`]), the ids its records
+//! get whichever shard reads them ([`ids`]), the record of its options and progress kept in
+//! the output folder ([`manifest`]) so `--resume` and `merge` can check they continue the
+//! same run, and stopping cleanly on a signal ([`interrupt`]).
+
+pub mod ids;
+pub mod interrupt;
+pub mod manifest;
+pub mod shard;
