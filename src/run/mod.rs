@@ -6,4 +6,5 @@
 pub mod ids;
 pub mod interrupt;
 pub mod manifest;
+pub mod rows;
 pub mod shard;
