@@ -3,7 +3,8 @@
 //! the reference on a tenth of the records, it is slow). Throughput is in oscillator-steps.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use quakespec::bench::{ReferenceBackend, Workload};
+use quakespec::bench::Workload;
+use quakespec::response::reference::ReferenceBackend;
 use quakespec::response::{self, Backend, ResponseOptions, cpu::CpuBackend};
 
 fn bench_cpu(c: &mut Criterion) {

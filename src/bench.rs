@@ -1,10 +1,13 @@
-//! The fixed synthetic workload that `quakespec bench` and the criterion benches measure,
-//! so every figure in the README divides the same oscillator-steps.
+//! Benchmarks: the fixed synthetic workload that `quakespec bench` and the criterion benches
+//! measure, so every figure in the README divides the same oscillator-steps, and the
+//! timing of each backend on it ([`time_backend`] for any backend, [`bench_gpu`] for the
+//! GPU's upload + dispatch + readback and dispatch-only figures).
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use crate::grid::{NGA_WEST2_PERIODS_S, OscillatorGrid};
 use crate::record::{Format, Record, RecordMeta};
+use crate::response::gpu::{AdapterSummary, GpuBackend, Precision};
 use crate::response::{self, Backend, ResponseError, ResponseOptions};
 
 /// The standard workload's size: 100 records × 8000 samples × 111 periods × 3 dampings.
@@ -64,6 +67,70 @@ impl Workload {
     }
 }
 
+/// A deterministic broadband acceleration record, m/s²: white noise (a fixed-seed
+/// xorshift) smoothed by a two-pole low-pass near 10 Hz, under a build-up/decay envelope
+/// (Saragoni–Hart shape), scaled to a PGA of about 0.3 g. Energy over 0.05–20 s periods, so
+/// every oscillator of the NGA-West2 grid responds. The GPU tests use it where the content
+/// matters (f32 accuracy); [`Workload`] where only the count of oscillator-steps does.
+pub fn broadband_record(id: &str, npts: usize, dt_s: f64, seed: u64) -> Record {
+    let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    let mut noise = move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    // Two cascaded one-pole low-passes at fc = 10 Hz (coefficient exp(−2π fc dt)).
+    let p = (-2.0 * std::f64::consts::PI * 10.0 * dt_s).exp();
+    let (mut y1, mut y2) = (0.0, 0.0);
+    let duration = npts as f64 * dt_s;
+    let mut accel: Vec<f64> = (0..npts)
+        .map(|k| {
+            y1 = p * y1 + (1.0 - p) * noise();
+            y2 = p * y2 + (1.0 - p) * y1;
+            let t = k as f64 * dt_s / duration; // 0..1
+            let env = (t / 0.15).powi(2) * (-(t - 0.15).max(0.0) / 0.3).exp();
+            env.min(1.0) * y2
+        })
+        .collect();
+    let pga = accel.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
+    let scale = if pga > 0.0 {
+        0.3 * crate::units::G_MPS2 / pga
+    } else {
+        0.0
+    };
+    accel.iter_mut().for_each(|a| *a *= scale);
+    Record {
+        id: id.to_string(),
+        source: "synthetic".into(),
+        format: Format::Text1,
+        component: None,
+        dt_s,
+        accel_mps2: accel,
+        meta: RecordMeta::default(),
+    }
+}
+
+/// Four broadband records of mixed time steps (0.005–0.02 s) and lengths (1500–6000
+/// samples): one GPU batch then holds spans of different lengths and per-record
+/// coefficients, which is what its packing must keep apart.
+pub fn mixed_records() -> Vec<Record> {
+    vec![
+        broadband_record("syn-a", 4000, 0.01, 1),
+        broadband_record("syn-b", 6000, 0.005, 2),
+        broadband_record("syn-c", 1500, 0.02, 3),
+        broadband_record("syn-d", 3000, 0.01, 4),
+    ]
+}
+
+/// PGA (T = 0) and 60 periods log-spaced 0.01–20 s, at damping 0.005, 0.05 and 0.3: light
+/// damping and long periods are where f32 loses most, T = 0 is the host's rigid path.
+pub fn wide_grid() -> OscillatorGrid {
+    let mut periods = crate::grid::parse_periods("log:0.01:20:60").expect("static spec");
+    periods.insert(0, 0.0);
+    OscillatorGrid::new(periods, vec![0.005, 0.05, 0.3]).expect("static grid is valid")
+}
+
 /// One measured figure.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Figure {
@@ -78,8 +145,8 @@ impl Figure {
     }
 }
 
-/// Time `backend` on the records: the best of `repeats` runs (the least disturbed by
-/// other load on a shared machine).
+/// Time `backend` on the records (exact method, no tail): the best of `repeats` runs (the
+/// least disturbed by other load on a shared machine).
 pub fn time_backend(
     label: &str,
     backend: &dyn Backend,
@@ -88,39 +155,79 @@ pub fn time_backend(
     repeats: usize,
 ) -> Result<Figure, ResponseError> {
     let opts = ResponseOptions::default();
-    let steps = response::oscillator_steps(records, grid, 0.0);
-    let mut best = f64::INFINITY;
-    for _ in 0..repeats.max(1) {
+    let best = best_of(repeats, || {
         let t = Instant::now();
-        let out = backend.compute(records, grid, &opts)?;
-        best = best.min(t.elapsed().as_secs_f64());
-        std::hint::black_box(out);
-    }
+        std::hint::black_box(backend.compute(records, grid, &opts)?);
+        Ok(t.elapsed())
+    })?;
     Ok(Figure {
         label: label.to_string(),
-        oscillator_steps: steps,
-        seconds: best,
+        oscillator_steps: response::oscillator_steps(records, grid, opts.tail_s),
+        seconds: best.as_secs_f64(),
     })
 }
 
-/// The serial reference as a backend, for measuring it side by side with the others.
-#[derive(Debug, Clone, Default)]
-pub struct ReferenceBackend;
-
-impl Backend for ReferenceBackend {
-    fn describe(&self) -> String {
-        "reference (f64, serial, one thread)".into()
+/// The shortest of `repeats` (at least one) timed runs.
+fn best_of(
+    repeats: usize,
+    mut run: impl FnMut() -> Result<Duration, ResponseError>,
+) -> Result<Duration, ResponseError> {
+    let mut best = Duration::MAX;
+    for _ in 0..repeats.max(1) {
+        best = best.min(run()?);
     }
+    Ok(best)
+}
 
-    fn compute(
-        &self,
-        records: &[Record],
-        grid: &OscillatorGrid,
-        opts: &ResponseOptions,
-    ) -> Result<Vec<Result<response::RecordPeaks, ResponseError>>, ResponseError> {
-        Ok(records
-            .iter()
-            .map(|r| Ok(response::reference::record_peaks(r, grid, opts)))
-            .collect())
+/// What `quakespec bench --backend gpu` prints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GpuBenchFigures {
+    pub adapter: AdapterSummary,
+    pub precision: Precision,
+    pub oscillator_steps: u64,
+    /// Best time of upload + dispatch + readback (the backend's `compute`), s.
+    pub end_to_end_s: f64,
+    /// Best time of the dispatches alone (data already on the GPU, results left there), s.
+    pub dispatch_s: f64,
+}
+
+impl GpuBenchFigures {
+    /// The two figures, labelled "gpu" (upload + dispatch + readback) and "gpu-disp"
+    /// (dispatch only).
+    pub fn figures(&self) -> [Figure; 2] {
+        [("gpu", self.end_to_end_s), ("gpu-disp", self.dispatch_s)].map(|(label, seconds)| Figure {
+            label: label.into(),
+            oscillator_steps: self.oscillator_steps,
+            seconds,
+        })
     }
+}
+
+/// Times `gpu` on `records` × `grid` (exact method, no tail), after one warm-up run of each
+/// (driver-side pipeline compilation, page-in): the best of `repeats` runs of (a) upload +
+/// dispatch + readback and (b) the dispatches alone, on one upload.
+pub fn bench_gpu(
+    gpu: &GpuBackend,
+    records: &[Record],
+    grid: &OscillatorGrid,
+    repeats: usize,
+) -> Result<GpuBenchFigures, ResponseError> {
+    let opts = ResponseOptions::default();
+    let time_compute = || {
+        let t = Instant::now();
+        std::hint::black_box(gpu.compute(records, grid, &opts)?);
+        Ok(t.elapsed())
+    };
+    time_compute()?;
+    let end_to_end = best_of(repeats, time_compute)?;
+    let uploaded = gpu.upload(records, grid, &opts)?;
+    gpu.run_uploaded(&uploaded)?;
+    let dispatch = best_of(repeats, || gpu.run_uploaded(&uploaded))?;
+    Ok(GpuBenchFigures {
+        adapter: gpu.adapter().clone(),
+        precision: gpu.precision(),
+        oscillator_steps: uploaded.oscillator_steps,
+        end_to_end_s: end_to_end.as_secs_f64(),
+        dispatch_s: dispatch.as_secs_f64(),
+    })
 }

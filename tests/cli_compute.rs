@@ -328,7 +328,7 @@ fn auto_backend_says_why() {
         .success();
     let stderr = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
     assert!(stderr.contains("(auto: "), "{stderr}");
-    if let Some(a) = quakespec::response::gpu::probe_adapter()
+    if let Ok(a) = quakespec::response::gpu::probe_adapter()
         && a.device_type == "Cpu"
     {
         assert!(

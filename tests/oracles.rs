@@ -5,6 +5,7 @@ mod common;
 
 use quakespec::grid::OscillatorGrid;
 use quakespec::response::ResponseOptions;
+use quakespec::response::compare::{self, Value};
 use quakespec::spectra;
 use quakespec::units::G_MPS2;
 
@@ -47,31 +48,27 @@ fn peer_nga_west2_rsn8883_psa_within_0_1_percent() {
             .iter()
             .map(|v| v.as_f64().unwrap())
             .collect();
-        for common::TestBackend { label, backend, .. } in common::backends() {
-            let peaks = backend
-                .compute_one(&rec, &grid, &ResponseOptions::default())
-                .unwrap();
-            let pts = spectra::from_peaks(&grid, &peaks);
-            let mut worst = 0.0_f64;
-            for (p, &want) in pts.iter().zip(&expected) {
-                if p.period_s < 0.05 {
-                    continue;
-                }
-                let got = p.psa_mps2 / G_MPS2;
-                let rel = (got / want - 1.0).abs();
-                worst = worst.max(rel);
-                assert!(
-                    rel <= 1e-3,
-                    "[{label}] {} ({component}) T = {} s, 5 %: PSA {got} g vs PEER {want} g ({:.3} %)",
-                    rec.id,
-                    p.period_s,
-                    rel * 100.0
-                );
+        assert_eq!(
+            expected.len(),
+            periods.len(),
+            "{component}: a PSA per period"
+        );
+        for (b, peaks) in common::peaks_on_every_backend(&rec, &grid, &ResponseOptions::default()) {
+            let values = spectra::from_peaks(&grid, &peaks)
+                .into_iter()
+                .zip(&expected)
+                .enumerate()
+                .filter(|(_, (p, _))| p.period_s >= 0.05)
+                .map(|(i, (p, &want))| {
+                    let osc = grid.oscillator(i);
+                    Value::new(osc, "PSA against PEER's", "g", p.psa_mps2 / G_MPS2, want)
+                        .within(1e-3)
+                });
+            let label = format!("[{}] RSN8883 {component}", b.label);
+            match compare::values(&label, &rec.id, values) {
+                Ok(worst) => eprintln!("{label} for T >= 0.05 s: {worst}"),
+                Err(e) => panic!("{e}"),
             }
-            eprintln!(
-                "[{label}] RSN8883 {component}: worst PSA difference vs PEER for T >= 0.05 s: {:.4} %",
-                worst * 100.0
-            );
         }
     }
 }
@@ -141,42 +138,33 @@ fn boore_smc2psa_cat_pair_psa_and_sa_within_0_3_percent() {
     .enumerate()
     {
         let rec = common::read(file).remove(0);
-        for common::TestBackend { label, backend, .. } in common::backends() {
-            let peaks = backend
-                .compute_one(&rec, &grid, &ResponseOptions::default())
-                .unwrap();
+        for (b, peaks) in common::peaks_on_every_backend(&rec, &grid, &ResponseOptions::default()) {
             let pts = spectra::from_peaks(&grid, &peaks);
-            let (mut worst_psa, mut worst_sa) = (0.0_f64, 0.0_f64);
-            for (p, row) in pts.iter().zip(&rows) {
-                let psa_gal = p.psa_mps2 * 100.0;
-                let sa_gal = p.sa_mps2 * 100.0;
-                let rel_psa = (psa_gal / row.psa_gal[c] - 1.0).abs();
-                let rel_sa = (sa_gal / row.aa_gal[c] - 1.0).abs();
-                worst_psa = worst_psa.max(rel_psa);
-                worst_sa = worst_sa.max(rel_sa);
+            let values = pts.iter().zip(&rows).enumerate().flat_map(|(i, (p, row))| {
                 // Periods printed with at most 3 decimals are exact; others are rounded
                 // reciprocals (0.0667 for 1/15 s), off the period Boore used by up to 0.05 %,
                 // which moves PSA by up to ~0.3 % on this record. The exact ones must agree to
-                // 0.01 % (seen: up to 0.0061 %, at T = 1.7 s); the rest to the
-                // issue's 0.3 %.
+                // 0.01 % (seen: up to 0.0061 %, at T = 1.7 s); the rest to the 0.3 %.
                 let exact_period =
                     ((p.period_s * 1000.0).round() - p.period_s * 1000.0).abs() < 1e-9;
-                let tol = if exact_period { 1e-4 } else { 3e-3 };
-                assert!(
-                    rel_psa <= tol && rel_sa <= tol,
-                    "[{label}] {} T = {} s, 5 %: PSA {psa_gal} vs Boore {} gal; SA {sa_gal} vs Boore {} gal",
-                    rec.id,
-                    p.period_s,
-                    row.psa_gal[c],
-                    row.aa_gal[c]
-                );
+                let (tolerance, psa, sa) = if exact_period {
+                    (1e-4, "PSA (exact periods)", "SA (exact periods)")
+                } else {
+                    (3e-3, "PSA (rounded periods)", "SA (rounded periods)")
+                };
+                [
+                    (psa, p.psa_mps2 * 100.0, row.psa_gal[c]),
+                    (sa, p.sa_mps2 * 100.0, row.aa_gal[c]),
+                ]
+                .map(|(quantity, got, want)| {
+                    Value::new(grid.oscillator(i), quantity, "gal", got, want).within(tolerance)
+                })
+            });
+            let label = format!("[{}] vs Boore", b.label);
+            match compare::values(&label, &rec.id, values) {
+                Ok(worst) => eprintln!("{label}: {}: {worst}", rec.id),
+                Err(e) => panic!("{e}"),
             }
-            eprintln!(
-                "[{label}] {}: worst vs Boore: PSA {:.4} %, SA {:.4} %",
-                rec.id,
-                worst_psa * 100.0,
-                worst_sa * 100.0
-            );
         }
     }
 }

@@ -4,7 +4,9 @@ mod common;
 
 use quakespec::grid::{NGA_WEST2_PERIODS_S, OscillatorGrid};
 use quakespec::output::records_csv::ground_peaks;
-use quakespec::response::{self, Backend, Method, ResponseOptions, cpu::CpuBackend};
+use quakespec::response::compare::{self, Value};
+use quakespec::response::reference::ReferenceBackend;
+use quakespec::response::{Backend, Method, ResponseOptions, cpu::CpuBackend};
 use quakespec::spectra;
 
 /// The fast backend against the serial reference on every sample record, NGA-West2 periods
@@ -17,63 +19,37 @@ fn fast_cpu_matches_reference_on_every_sample_record() {
     periods.extend_from_slice(&NGA_WEST2_PERIODS_S);
     let grid = OscillatorGrid::new(periods, vec![0.0, 0.02, 0.05, 0.2]).unwrap();
     let opts = ResponseOptions::default();
-    let fast = CpuBackend.compute(&recs, &grid, &opts).unwrap();
-    let mut worst = 0.0_f64;
-    for (r, f) in recs.iter().zip(fast) {
-        let f = f.unwrap();
-        let slow = response::reference::record_peaks(r, &grid, &opts);
-        for (i, (a, b)) in f.iter().zip(&slow).enumerate() {
-            let o = grid.oscillator(i);
-            for (x, y, what) in [
-                (a.sd_m, b.sd_m, "SD"),
-                (a.sv_mps, b.sv_mps, "SV"),
-                (a.sa_mps2, b.sa_mps2, "SA"),
-            ] {
-                let rel = (x - y).abs() / y.abs().max(f64::MIN_POSITIVE);
-                worst = worst.max(if y == 0.0 { (x - y).abs() } else { rel });
-                assert!(
-                    (x - y).abs() <= 1e-12 * y.abs(),
-                    "{} T = {} s, damping {}: {what} fast {x} vs reference {y}",
-                    r.id,
-                    o.period_s,
-                    o.damping
-                );
-            }
-        }
+    let fast = CpuBackend.compute_all(&recs, &grid, &opts).unwrap();
+    let slow = ReferenceBackend.compute_all(&recs, &grid, &opts).unwrap();
+    match compare::batches("fast vs reference", &recs, &grid, &fast, &slow, 1e-12) {
+        Ok(worst) => eprintln!("fast vs reference, every sample record: {worst}"),
+        Err(e) => panic!("{e}"),
     }
-    eprintln!("fast vs reference, worst relative difference over all sample records: {worst:e}");
 }
 
-/// ξ = 0: the absolute acceleration is −ω²u, so SA = PSA exactly at every period; and
-/// PSV = ω·SD, PSA = ω²·SD by definition.
+/// ξ = 0: the absolute acceleration is −ω²u, so SA (the backend's own running peak of
+/// |2ξωu' + ω²u|) equals PSA = ω²·SD (formed from SD afterwards) at every period: the same
+/// sample maximizes |u| and |ω²u|. Equal up to the rounding of one product, or the f32
+/// kernel's accuracy.
 #[test]
-fn undamped_sa_equals_psa_and_pseudo_relations() {
+fn undamped_sa_equals_psa() {
     let rec = common::read("records/peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2").remove(0);
-    let grid = OscillatorGrid::new(NGA_WEST2_PERIODS_S.to_vec(), vec![0.0, 0.05]).unwrap();
-    for common::TestBackend {
-        label,
-        backend,
-        rel_tol,
-    } in common::backends()
-    {
-        let peaks = backend
-            .compute_one(&rec, &grid, &ResponseOptions::default())
-            .unwrap();
-        for p in spectra::from_peaks(&grid, &peaks) {
-            let w = 2.0 * std::f64::consts::PI / p.period_s;
-            assert!((p.psv_mps - w * p.sd_m).abs() <= 1e-15 * p.psv_mps);
-            assert!((p.psa_mps2 - w * w * p.sd_m).abs() <= 1e-15 * p.psa_mps2);
-            if p.damping == 0.0 {
-                // Same sample maximizes |u| and |ω²u|: equal up to the rounding of one product.
-                assert!(
-                    (p.sa_mps2 / p.psa_mps2 - 1.0).abs() < rel_tol.max(1e-12),
-                    "[{label}] {} T = {} s, damping 0: SA {} vs PSA {}",
-                    rec.id,
-                    p.period_s,
-                    p.sa_mps2,
-                    p.psa_mps2
-                );
-            }
+    let grid = OscillatorGrid::new(NGA_WEST2_PERIODS_S.to_vec(), vec![0.0]).unwrap();
+    for (b, peaks) in common::peaks_on_every_backend(&rec, &grid, &ResponseOptions::default()) {
+        let tolerance = b.rel_tol.max(1e-12);
+        let points = spectra::from_peaks(&grid, &peaks);
+        let sa_psa = points.iter().enumerate().map(|(i, p)| {
+            Value::new(
+                grid.oscillator(i),
+                "SA against PSA",
+                "m/s²",
+                p.sa_mps2,
+                p.psa_mps2,
+            )
+            .within(tolerance)
+        });
+        if let Err(e) = compare::values(b.label, &rec.id, sa_psa) {
+            panic!("{e}");
         }
     }
 }
@@ -102,37 +78,19 @@ fn period_limits_pga_pgv_pgd() {
         // records.csv's exact PGD is read at samples too, so it must agree to rounding.
         assert!((ground_peaks(&rec.accel_mps2, rec.dt_s).1 / pgd - 1.0).abs() < 1e-12);
         let grid = OscillatorGrid::new(vec![rec.dt_s / 20.0, 1e5], vec![0.05]).unwrap();
-        for common::TestBackend {
-            label,
-            backend,
-            rel_tol,
-        } in common::backends()
-        {
-            let peaks = backend
-                .compute_one(&rec, &grid, &ResponseOptions::default())
-                .unwrap();
+        let opts = ResponseOptions::default();
+        for (b, peaks) in common::peaks_on_every_backend(&rec, &grid, &opts) {
             let pts = spectra::from_peaks(&grid, &peaks);
-            let short = pts[0];
-            assert!(
-                (short.psa_mps2 / pga - 1.0).abs() < 5e-3 + rel_tol,
-                "[{label}] {} T = {} s: PSA {} vs PGA {pga}",
-                rec.id,
-                short.period_s,
-                short.psa_mps2
-            );
-            let long = pts[1];
-            assert!(
-                (long.sd_m / pgd - 1.0).abs() < 1e-4,
-                "[{label}] {}: SD(T=1e5) {} vs PGD {pgd}",
-                rec.id,
-                long.sd_m
-            );
-            assert!(
-                (long.sv_mps / pgv - 1.0).abs() < 1e-4,
-                "[{label}] {}: SV(T=1e5) {} vs PGV {pgv}",
-                rec.id,
-                long.sv_mps
-            );
+            let (short, long) = (grid.oscillator(0), grid.oscillator(1));
+            let values = [
+                Value::new(short, "PSA against PGA", "m/s²", pts[0].psa_mps2, pga)
+                    .within(5e-3 + b.rel_tol),
+                Value::new(long, "SD against PGD", "m", pts[1].sd_m, pgd).within(1e-4),
+                Value::new(long, "SV against PGV", "m/s", pts[1].sv_mps, pgv).within(1e-4),
+            ];
+            if let Err(e) = compare::values(b.label, &rec.id, values) {
+                panic!("{e}");
+            }
         }
     }
 }
@@ -149,35 +107,19 @@ fn newmark_substepped_within_half_percent_of_exact() {
         .filter(|&t| t >= 0.05)
         .collect();
     let grid = OscillatorGrid::new(periods, vec![0.05]).unwrap();
-    let exact = response::reference::record_peaks(&rec, &grid, &ResponseOptions::default());
+    let exact = ReferenceBackend
+        .compute_one(&rec, &grid, &ResponseOptions::default())
+        .unwrap();
     for method in [Method::NewmarkAverage, Method::NewmarkLinear] {
         let opts = ResponseOptions {
             method,
             ..Default::default()
         };
         let nm = CpuBackend.compute_one(&rec, &grid, &opts).unwrap();
-        let mut worst = 0.0_f64;
-        for (i, (a, b)) in nm.iter().zip(&exact).enumerate() {
-            let o = grid.oscillator(i);
-            for (x, y, what) in [
-                (a.sd_m, b.sd_m, "SD"),
-                (a.sv_mps, b.sv_mps, "SV"),
-                (a.sa_mps2, b.sa_mps2, "SA"),
-            ] {
-                let rel = (x / y - 1.0).abs();
-                worst = worst.max(rel);
-                assert!(
-                    rel < 5e-3,
-                    "{method} {} T = {} s, 5 %: {what} {x} vs exact {y}",
-                    rec.id,
-                    o.period_s
-                );
-            }
+        match compare::peaks(method.name(), &rec.id, &grid, &nm, &exact, 5e-3) {
+            Ok(worst) => eprintln!("{method} vs exact for T >= 0.05 s: {worst}"),
+            Err(e) => panic!("{e}"),
         }
-        eprintln!(
-            "{method}: worst difference from exact for T >= 0.05 s: {:.4} %",
-            worst * 100.0
-        );
     }
 }
 
@@ -192,22 +134,19 @@ fn tail_never_lowers_peaks() {
         vec![0.02],
     )
     .unwrap();
-    for common::TestBackend { label, backend, .. } in common::backends() {
-        let plain = backend
-            .compute_one(&rec, &grid, &ResponseOptions::default())
-            .unwrap();
-        let tailed = backend
-            .compute_one(
-                &rec,
-                &grid,
-                &ResponseOptions {
-                    tail_s: 20.0,
-                    ..Default::default()
-                },
-            )
-            .unwrap();
+    let plain = common::peaks_on_every_backend(&rec, &grid, &ResponseOptions::default());
+    let tailed = common::peaks_on_every_backend(
+        &rec,
+        &grid,
+        &ResponseOptions {
+            tail_s: 20.0,
+            ..Default::default()
+        },
+    );
+    for ((b, plain), (_, tailed)) in plain.iter().zip(&tailed) {
+        let label = b.label;
         let mut most = (0.0_f64, 0.0_f64);
-        for (i, (a, b)) in plain.iter().zip(&tailed).enumerate() {
+        for (i, (a, b)) in plain.iter().zip(tailed).enumerate() {
             assert!(
                 b.sd_m >= a.sd_m,
                 "[{label}] T = {} s: tail lowered SD",

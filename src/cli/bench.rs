@@ -2,10 +2,12 @@
 //! (100 records × 8000 samples × 111 periods × 3 dampings unless resized), every backend
 //! asked for measured side by side in one run.
 
-use quakespec::bench::{self, Figure, ReferenceBackend, Workload};
+use anyhow::Context;
+use quakespec::bench::{self, Figure, Workload};
 use quakespec::response::Backend;
 use quakespec::response::cpu::CpuBackend;
-use quakespec::response::gpu::{self, Precision};
+use quakespec::response::gpu::{GpuBackend, Precision};
+use quakespec::response::reference::ReferenceBackend;
 
 use super::Outcome;
 
@@ -49,50 +51,28 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
     );
     let mut figures: Vec<(Figure, String)> = Vec::new();
     for name in args.backend.split(',').map(str::trim) {
-        match name {
-            "reference" => {
-                let b = ReferenceBackend;
-                figures.push((
-                    bench::time_backend(name, &b, &records, &grid, args.repeats)?,
-                    b.describe(),
-                ));
-            }
-            "cpu" => {
-                let b = CpuBackend;
-                figures.push((
-                    bench::time_backend(name, &b, &records, &grid, args.repeats)?,
-                    b.describe(),
-                ));
-            }
+        let backend: &dyn Backend = match name {
+            "reference" => &ReferenceBackend,
+            "cpu" => &CpuBackend,
             "gpu" => {
-                let g = gpu::bench_gpu(&records, &grid, args.precision)?;
-                let desc = format!(
-                    "gpu (wgpu {}, {}, {}, {})",
-                    g.adapter.backend, g.adapter.name, g.adapter.device_type, g.precision
-                );
+                let gpu = GpuBackend::new(args.precision).context("--backend gpu")?;
+                let g = bench::bench_gpu(&gpu, &records, &grid, args.repeats)?;
+                let desc = gpu.describe();
                 println!(
                     "adapter: {} ({}, {})",
                     g.adapter.name, g.adapter.device_type, g.adapter.backend
                 );
-                figures.push((
-                    Figure {
-                        label: "gpu".into(),
-                        oscillator_steps: g.oscillator_steps,
-                        seconds: g.end_to_end_s,
-                    },
-                    format!("{desc}, upload + dispatch + readback"),
-                ));
-                figures.push((
-                    Figure {
-                        label: "gpu-disp".into(),
-                        oscillator_steps: g.oscillator_steps,
-                        seconds: g.dispatch_s,
-                    },
-                    format!("{desc}, dispatch only"),
-                ));
+                let [end_to_end, dispatch] = g.figures();
+                figures.push((end_to_end, format!("{desc}, upload + dispatch + readback")));
+                figures.push((dispatch, format!("{desc}, dispatch only")));
+                continue;
             }
             other => anyhow::bail!("--backend '{other}': measure reference, cpu or gpu"),
-        }
+        };
+        figures.push((
+            bench::time_backend(name, backend, &records, &grid, args.repeats)?,
+            backend.describe(),
+        ));
     }
     for (f, desc) in &figures {
         println!(

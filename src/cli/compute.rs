@@ -15,9 +15,9 @@ use quakespec::grid::{self, OscillatorGrid};
 use quakespec::output::{records_csv::RecordsWriter, spectra_csv};
 use quakespec::plot::{self, Axes, PlotFormat, PlotOptions, RecordLabel};
 use quakespec::record::{self, FileOutcome, Format, ReadOptions, Record};
-use quakespec::response::gpu::{self, GpuBackend, Precision};
+use quakespec::response::gpu::Precision;
 use quakespec::response::{
-    self, Backend, Method, ResponseError, ResponseOptions, Substeps, cpu::CpuBackend,
+    self, AutoBackend, Backend, BackendChoice, Method, ResponseError, ResponseOptions, Substeps,
 };
 use quakespec::spectra;
 use quakespec::units::{AccelUnit, LengthUnit};
@@ -110,7 +110,8 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
             "--dt {dt}: the time step must be a positive number of seconds"
         );
     }
-    let (mut backend, why) = select_backend(args.backend, args.precision, args.method)?;
+    let backend = AutoBackend::select(args.backend, args.precision, args.method)
+        .with_context(|| format!("--backend {}", args.backend))?;
     let files = record::collect_inputs(&args.inputs)?;
     anyhow::ensure!(!files.is_empty(), "no files found in the inputs given");
     std::fs::create_dir_all(&args.out)
@@ -147,19 +148,11 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
         for r in &mut records {
             r.id = record::make_ids_unique(&mut seen_ids, &r.id);
         }
-        let results = match backend.compute(&records, &grid, &opts) {
-            Err(ResponseError::Gpu(e)) if args.backend == BackendChoice::Auto => {
-                // A device lost, out of memory or validation error mid-run: finish on the CPU.
-                progress.suspend(|| {
-                    eprintln!(
-                        "warning: GPU failed ({e}); this and the remaining batches go to the CPU"
-                    )
-                });
-                backend = Box::new(CpuBackend);
-                backend.compute(&records, &grid, &opts)?
-            }
-            other => other?,
-        };
+        let computed = backend.compute_batch(&records, &grid, &opts)?;
+        if let Some(f) = &computed.fallback {
+            progress.suspend(|| eprintln!("warning: {f}"));
+        }
+        let results = computed.peaks;
         // Spectra, per-record files and plots are independent per record and cost more than
         // the integration on a GPU: build them in parallel, then append the tidy files in
         // record order.
@@ -209,9 +202,10 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
     }
     let secs = started.elapsed().as_secs_f64();
     eprintln!(
-        "{done} records done, {failed} failed; {steps} oscillator-steps in {secs:.3} s = {:.3e} oscillator-steps/s; backend {} ({why})",
+        "{done} records done, {failed} failed; {steps} oscillator-steps in {secs:.3} s = {:.3e} oscillator-steps/s; backend {} ({})",
         steps as f64 / secs.max(1e-9),
-        backend.describe()
+        backend.describe(),
+        backend.reason()
     );
     Ok(if failed > 0 {
         Outcome::SomeFailed
@@ -240,65 +234,6 @@ fn response_options(args: &ComputeArgs) -> anyhow::Result<ResponseOptions> {
         tail_s: args.tail,
         substeps,
     })
-}
-
-/// `--backend`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum BackendChoice {
-    Auto,
-    Gpu,
-    Cpu,
-}
-
-/// The backend to run, and why it was chosen (for the summary line).
-///
-/// `auto` takes a hardware GPU (discrete over integrated over virtual) when the exact method
-/// is asked for; it keeps the CPU when the only adapter is a software one (lavapipe and the
-/// like run the kernel on the CPU, slower than the CPU backend itself), when there is no
-/// adapter, or when the GPU cannot start. `gpu` fails with the reason instead.
-fn select_backend(
-    choice: BackendChoice,
-    precision: Precision,
-    method: Method,
-) -> anyhow::Result<(Box<dyn Backend>, String)> {
-    let cpu = |why: String| -> anyhow::Result<(Box<dyn Backend>, String)> {
-        Ok((Box::new(CpuBackend), why))
-    };
-    match choice {
-        BackendChoice::Cpu => cpu("asked for".into()),
-        BackendChoice::Gpu => {
-            anyhow::ensure!(
-                method == Method::Exact,
-                "--backend gpu runs the exact method only; use --backend cpu (or auto) for {method}"
-            );
-            let b = GpuBackend::new(precision).context("--backend gpu")?;
-            Ok((Box::new(b), "asked for".into()))
-        }
-        BackendChoice::Auto => {
-            if method != Method::Exact {
-                return cpu(format!("auto: {method} runs on the CPU"));
-            }
-            let Some(adapter) = gpu::probe_adapter() else {
-                return cpu("auto: no GPU adapter found".into());
-            };
-            if adapter.device_type == "Cpu" && std::env::var_os(gpu::ADAPTER_ENV).is_none() {
-                return cpu(format!(
-                    "auto: the only adapter, {}, is a software one, slower than the CPU backend",
-                    adapter.name
-                ));
-            }
-            match GpuBackend::new(precision) {
-                Ok(b) => Ok((
-                    Box::new(b),
-                    format!(
-                        "auto: found {} adapter {}",
-                        adapter.device_type, adapter.name
-                    ),
-                )),
-                Err(e) => cpu(format!("auto: the GPU could not start ({e})")),
-            }
-        }
-    }
 }
 
 /// Read files on a separate thread, a batch at a time, so parsing overlaps integration and

@@ -286,35 +286,14 @@ impl Backend for CpuBackend {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::record::{Format, RecordMeta};
-    use crate::response::reference;
+    use crate::bench::broadband_record;
+    use crate::response::compare;
+    use crate::response::reference::ReferenceBackend;
 
-    fn synthetic(n: usize, dt: f64, seed: u64) -> Record {
-        // A deterministic, broadband test signal (sum of incommensurate sines with an
-        // envelope), m/s².
-        let accel = (0..n)
-            .map(|k| {
-                let t = k as f64 * dt;
-                let env = (t / 2.0).min(1.0) * (-(t / 10.0)).exp();
-                env * (1.3 * (7.1 * t + seed as f64).sin()
-                    + 0.7 * (23.3 * t).sin()
-                    + 0.4 * (61.0 * t + 0.3).sin())
-            })
-            .collect();
-        Record {
-            id: format!("syn{seed}"),
-            source: "synthetic".into(),
-            format: Format::Text1,
-            component: None,
-            dt_s: dt,
-            accel_mps2: accel,
-            meta: RecordMeta::default(),
-        }
-    }
-
-    /// Padding lanes, the rigid oscillator and a grid not a multiple of LANES: every
-    /// oscillator equals the reference's to 1e-12 relative (FMA changes the rounding of each
-    /// step by half an ulp; the recurrence is stable, so those errors stay ~1e-14).
+    /// Padding lanes, the rigid oscillator and a grid not a multiple of LANES (24 dynamic
+    /// oscillators: one full block and a padded one): every oscillator equals the
+    /// reference's to 1e-12 relative (FMA changes the rounding of each step by half an ulp;
+    /// the recurrence is stable, so those errors stay ~1e-14).
     #[test]
     fn fast_equals_reference_on_synthetic_records() {
         let grid = OscillatorGrid::new(
@@ -322,29 +301,18 @@ mod tests {
             vec![0.0, 0.05, 0.3],
         )
         .unwrap();
-        let recs = vec![synthetic(3000, 0.005, 1), synthetic(1200, 0.02, 2)];
+        let recs = vec![
+            broadband_record("a", 3000, 0.005, 1),
+            broadband_record("b", 1200, 0.02, 2),
+        ];
         let opts = ResponseOptions {
             tail_s: 1.0,
             ..Default::default()
         };
-        let fast = CpuBackend.compute(&recs, &grid, &opts).unwrap();
-        for (r, f) in recs.iter().zip(fast) {
-            let f = f.unwrap();
-            let slow = reference::record_peaks(r, &grid, &opts);
-            for (i, (a, b)) in f.iter().zip(&slow).enumerate() {
-                for (x, y, what) in [
-                    (a.sd_m, b.sd_m, "SD"),
-                    (a.sv_mps, b.sv_mps, "SV"),
-                    (a.sa_mps2, b.sa_mps2, "SA"),
-                ] {
-                    assert!(
-                        (x - y).abs() <= 1e-12 * y.abs(),
-                        "record {} {:?} {what}: fast {x} vs reference {y}",
-                        r.id,
-                        grid.oscillator(i)
-                    );
-                }
-            }
+        let fast = CpuBackend.compute_all(&recs, &grid, &opts).unwrap();
+        let slow = ReferenceBackend.compute_all(&recs, &grid, &opts).unwrap();
+        if let Err(e) = compare::batches("fast vs reference", &recs, &grid, &fast, &slow, 1e-12) {
+            panic!("{e}");
         }
     }
 }

@@ -6,15 +6,64 @@
 //!   per inner loop so the compiler vectorizes across them).
 //! - [`gpu`]: the wgpu backend (one WGSL kernel, f32 or f64) and its plain-Rust mirror.
 //! - [`newmark`]: the textbook's Newmark methods, sub-stepped.
+//! - [`select`]: which backend runs (`auto`, `gpu`, `cpu`), and `auto`'s fallback from the
+//!   GPU to the CPU mid-run.
+//! - [`compare`]: whether two sets of peaks agree within a tolerance, and where not.
+
+/// `name()`, `Display` and a trimmed, case-insensitive `FromStr` for an enum of options,
+/// from one list: a variant's first name is the one printed, any others are accepted too.
+/// The parse error names the value given and lists the choices.
+macro_rules! named_options {
+    ($ty:ident, $what:literal, $($variant:ident => $name:literal $(| $alias:literal)*),+ $(,)?) => {
+        impl $ty {
+            pub fn name(self) -> &'static str {
+                match self {
+                    $($ty::$variant => $name),+
+                }
+            }
+        }
+
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+
+        impl std::str::FromStr for $ty {
+            type Err = String;
+            fn from_str(s: &str) -> Result<Self, Self::Err> {
+                match s.trim().to_ascii_lowercase().as_str() {
+                    $($name $(| $alias)* => Ok($ty::$variant),)+
+                    other => Err(format!(
+                        "unknown {} '{other}': use {}",
+                        $what,
+                        $crate::response::one_of(&[$($name),+])
+                    )),
+                }
+            }
+        }
+    };
+}
+pub(crate) use named_options;
+
+/// "a", "a or b", "a, b or c".
+pub(crate) fn one_of(names: &[&str]) -> String {
+    match names {
+        [] => String::new(),
+        [one] => one.to_string(),
+        [init @ .., last] => format!("{} or {last}", init.join(", ")),
+    }
+}
 
 pub mod coefficients;
+pub mod compare;
 pub mod cpu;
 pub mod gpu;
 pub mod newmark;
 pub mod reference;
+pub mod select;
 
-use std::fmt;
-use std::str::FromStr;
+pub use select::{AutoBackend, BackendChoice, Computed, Fallback, SelectError};
 
 use crate::grid::OscillatorGrid;
 use crate::record::Record;
@@ -42,35 +91,11 @@ pub enum Method {
     NewmarkLinear,
 }
 
-impl Method {
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Exact => "exact",
-            Method::NewmarkAverage => "newmark-average",
-            Method::NewmarkLinear => "newmark-linear",
-        }
-    }
-}
-
-impl fmt::Display for Method {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for Method {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "exact" => Ok(Method::Exact),
-            "newmark-average" => Ok(Method::NewmarkAverage),
-            "newmark-linear" => Ok(Method::NewmarkLinear),
-            other => Err(format!(
-                "unknown method '{other}': use exact, newmark-average or newmark-linear"
-            )),
-        }
-    }
-}
+named_options!(Method, "method",
+    Exact => "exact",
+    NewmarkAverage => "newmark-average",
+    NewmarkLinear => "newmark-linear",
+);
 
 /// Sub-steps per record step for the Newmark methods (`--substeps`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -119,6 +144,17 @@ pub trait Backend: Send + Sync {
         grid: &OscillatorGrid,
         opts: &ResponseOptions,
     ) -> Result<Vec<Result<RecordPeaks, ResponseError>>, ResponseError>;
+
+    /// Peaks for every record of the batch, or the first error: the batch's, else the first
+    /// failed record's (for callers that have no use for the peaks of a partial batch).
+    fn compute_all(
+        &self,
+        records: &[Record],
+        grid: &OscillatorGrid,
+        opts: &ResponseOptions,
+    ) -> Result<Vec<RecordPeaks>, ResponseError> {
+        self.compute(records, grid, opts)?.into_iter().collect()
+    }
 
     /// Peaks for a single record: a batch of one, its error folded in.
     fn compute_one(

@@ -2,7 +2,9 @@
 //! Everything else is tested against it; it is tested against closed forms.
 
 use super::coefficients::{self, Coefficients};
-use super::{Peaks, RecordPeaks, ResponseOptions, excitation, rigid_peaks};
+use super::{
+    Backend, Method, Peaks, RecordPeaks, ResponseError, ResponseOptions, excitation, rigid_peaks,
+};
 use crate::grid::{Oscillator, OscillatorGrid};
 use crate::record::Record;
 
@@ -14,15 +16,8 @@ pub fn oscillator_peaks(osc: Oscillator, dt_s: f64, accel_mps2: &[f64]) -> Peaks
         return rigid_peaks(accel_mps2);
     }
     let c: Coefficients = coefficients::exact(osc, dt_s);
-    let a = c.a();
-    let (mut u, mut v) = (0.0_f64, 0.0_f64);
     let mut peaks = Peaks::default();
-    for k in 0..accel_mps2.len().saturating_sub(1) {
-        let (ak, ak1) = (accel_mps2[k], accel_mps2[k + 1]);
-        let u_next = a[0][0] * u + a[0][1] * v + c.b0[0] * ak + c.b1[0] * ak1;
-        let v_next = a[1][0] * u + a[1][1] * v + c.b0[1] * ak + c.b1[1] * ak1;
-        u = u_next;
-        v = v_next;
+    for (u, v) in states(&c, accel_mps2) {
         // Absolute acceleration u'' + a_g = −(2ξω u' + ω² u), from the equation of motion.
         let at = -(c.two_xi_omega * v + c.omega2 * u);
         peaks.sd_m = peaks.sd_m.max(u.abs());
@@ -30,6 +25,20 @@ pub fn oscillator_peaks(osc: Oscillator, dt_s: f64, accel_mps2: &[f64]) -> Peaks
         peaks.sa_mps2 = peaks.sa_mps2.max(at.abs());
     }
     peaks
+}
+
+/// The state (u, u') at samples 1 … n−1, from rest at sample 0:
+/// x[k+1] = A x[k] + B0 a[k] + B1 a[k+1].
+fn states<'a>(c: &Coefficients, accel_mps2: &'a [f64]) -> impl Iterator<Item = (f64, f64)> + 'a {
+    let (a, b0, b1) = (c.a(), c.b0, c.b1);
+    accel_mps2.windows(2).scan((0.0_f64, 0.0_f64), move |x, w| {
+        let (u, v) = *x;
+        *x = (
+            a[0][0] * u + a[0][1] * v + b0[0] * w[0] + b1[0] * w[1],
+            a[1][0] * u + a[1][1] * v + b0[1] * w[0] + b1[1] * w[1],
+        );
+        Some(*x)
+    })
 }
 
 /// Peaks of every oscillator of the grid for one record (exact method).
@@ -40,17 +49,44 @@ pub fn record_peaks(record: &Record, grid: &OscillatorGrid, opts: &ResponseOptio
         .collect()
 }
 
+/// The reference as a backend: to measure it beside the others (`quakespec bench`) and to
+/// run the behaviour tests on it as on every backend. Exact method only: the Newmark
+/// methods have no second implementation to be the reference of.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ReferenceBackend;
+
+impl Backend for ReferenceBackend {
+    fn describe(&self) -> String {
+        "reference (f64, serial, one thread)".into()
+    }
+
+    fn compute(
+        &self,
+        records: &[Record],
+        grid: &OscillatorGrid,
+        opts: &ResponseOptions,
+    ) -> Result<Vec<Result<RecordPeaks, ResponseError>>, ResponseError> {
+        if opts.method != Method::Exact {
+            return Err(ResponseError::Unsupported(format!(
+                "the reference backend integrates the exact method only, not {}",
+                opts.method
+            )));
+        }
+        Ok(records
+            .iter()
+            .map(|r| Ok(record_peaks(r, grid, opts)))
+            .collect())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::response::coefficients::omega;
     use std::f64::consts::PI;
 
-    fn osc(t: f64, z: f64) -> Oscillator {
-        Oscillator {
-            period_s: t,
-            damping: z,
-        }
+    fn exact(period_s: f64, damping: f64, dt_s: f64) -> Coefficients {
+        coefficients::exact(Oscillator { period_s, damping }, dt_s)
     }
 
     /// A step of constant acceleration a0 from rest (numerics.md): the peak displacement is
@@ -68,7 +104,14 @@ mod tests {
             let t = 2.0 * PI / w;
             // Start the step at sample 0 with a[0] = a0: the record is a constant a0 from t = 0.
             let accel = vec![a0; 1000];
-            let p = oscillator_peaks(osc(t, z), dt, &accel);
+            let p = oscillator_peaks(
+                Oscillator {
+                    period_s: t,
+                    damping: z,
+                },
+                dt,
+                &accel,
+            );
             let expected = a0 / (w * w) * (1.0 + (-PI * z / (1.0 - z * z).sqrt()).exp());
             let rel = (p.sd_m - expected).abs() / expected;
             assert!(
@@ -96,21 +139,11 @@ mod tests {
         let z = ratio.ln() / (2.0 * PI);
         assert!((z - 0.026).abs() < 0.0005, "ξ = {z}");
         // Integrate a pulse then zeros; track u at every sample with the reference's own
-        // recurrence (coefficients from the shared module) and find peaks by parabola fit.
+        // recurrence and find peaks by parabola fit.
         let dt = 1e-4;
-        let c = coefficients::exact(osc(t, z), dt);
-        let a = c.a();
         let mut accel = vec![0.0; 40_000];
         accel[1] = -1.0;
-        let (mut u, mut v) = (0.0, 0.0);
-        let mut us = Vec::with_capacity(accel.len());
-        for k in 0..accel.len() - 1 {
-            let un = a[0][0] * u + a[0][1] * v + c.b0[0] * accel[k] + c.b1[0] * accel[k + 1];
-            let vn = a[1][0] * u + a[1][1] * v + c.b0[1] * accel[k] + c.b1[1] * accel[k + 1];
-            u = un;
-            v = vn;
-            us.push(u);
-        }
+        let us: Vec<f64> = states(&exact(t, z, dt), &accel).map(|(u, _)| u).collect();
         // Successive maxima after the pulse.
         let maxima: Vec<(f64, f64)> = (10..us.len() - 1)
             .filter(|&i| us[i] > us[i - 1] && us[i] >= us[i + 1] && us[i] > 0.0)
@@ -155,19 +188,9 @@ mod tests {
         // ≈ 1e-41, so the peak over the last 3 cycles is the steady amplitude.
         let r: f64 = big_w / w;
         let expected = (a0 / (w * w)) / ((1.0 - r * r).powi(2) + (2.0 * z * r).powi(2)).sqrt();
-        let c = coefficients::exact(osc(t, z), dt);
-        let a = c.a();
-        let (mut u, mut v) = (0.0_f64, 0.0_f64);
-        let mut late_peak = 0.0_f64;
-        for k in 0..n - 1 {
-            let un = a[0][0] * u + a[0][1] * v + c.b0[0] * accel[k] + c.b1[0] * accel[k + 1];
-            let vn = a[1][0] * u + a[1][1] * v + c.b0[1] * accel[k] + c.b1[1] * accel[k + 1];
-            u = un;
-            v = vn;
-            if k > n - 3000 {
-                late_peak = late_peak.max(u.abs());
-            }
-        }
+        let late_peak = states(&exact(t, z, dt), &accel)
+            .skip(n - 3000)
+            .fold(0.0_f64, |m, (u, _)| m.max(u.abs()));
         let rel = (late_peak - expected).abs() / expected;
         assert!(
             rel < 1e-5,
@@ -175,10 +198,33 @@ mod tests {
         );
     }
 
+    /// The reference has no Newmark of its own: asked for one it refuses, rather than
+    /// answer with the exact method under another name.
+    #[test]
+    fn reference_backend_refuses_newmark() {
+        let rec = crate::bench::broadband_record("r", 100, 0.01, 1);
+        let grid = OscillatorGrid::new(vec![0.0, 1.0], vec![0.05]).unwrap();
+        let newmark = ResponseOptions {
+            method: Method::NewmarkAverage,
+            ..Default::default()
+        };
+        assert!(matches!(
+            ReferenceBackend.compute_one(&rec, &grid, &newmark),
+            Err(ResponseError::Unsupported(m)) if m.contains("newmark-average")
+        ));
+    }
+
     #[test]
     fn rigid_oscillator_gives_pga() {
         let accel = [0.0, 0.3, -1.2, 0.5];
-        let p = oscillator_peaks(osc(0.0, 0.05), 0.01, &accel);
+        let p = oscillator_peaks(
+            Oscillator {
+                period_s: 0.0,
+                damping: 0.05,
+            },
+            0.01,
+            &accel,
+        );
         assert_eq!(p.sa_mps2, 1.2);
         assert_eq!(p.sd_m, 0.0);
     }

@@ -4,12 +4,14 @@
 
 use std::path::{Path, PathBuf};
 
-use quakespec::bench::ReferenceBackend;
-use quakespec::record::{self, FileOutcome, ReadOptions, Record};
-use quakespec::response::Backend;
-use quakespec::response::cpu::CpuBackend;
-use quakespec::response::gpu::{GpuBackend, Precision};
 use std::sync::OnceLock;
+
+use quakespec::grid::OscillatorGrid;
+use quakespec::record::{self, FileOutcome, ReadOptions, Record};
+use quakespec::response::cpu::CpuBackend;
+use quakespec::response::gpu::{GpuBackend, GpuError, Precision};
+use quakespec::response::reference::ReferenceBackend;
+use quakespec::response::{Backend, RecordPeaks, ResponseOptions};
 
 pub fn data(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -17,27 +19,44 @@ pub fn data(path: &str) -> PathBuf {
         .join(path)
 }
 
-/// Read a bundled sample file; panics with the reader's message if it fails.
-pub fn read(path: &str) -> Vec<Record> {
-    let p = data(path);
-    match record::read_file(&p, &ReadOptions::default()) {
-        FileOutcome::Records(r) => r,
-        FileOutcome::Unrecognized => panic!("{}: not recognized", p.display()),
+/// The records of one file, `None` if no reader recognizes it; panics with the reader's
+/// message if it fails.
+fn read_path(p: &Path) -> Option<Vec<Record>> {
+    match record::read_file(p, &ReadOptions::default()) {
+        FileOutcome::Records(r) => Some(r),
+        FileOutcome::Unrecognized => None,
         FileOutcome::Failed(e) => panic!("{e}"),
     }
 }
 
+/// Read a bundled sample file; panics with the reader's message if it fails.
+pub fn read(path: &str) -> Vec<Record> {
+    let p = data(path);
+    read_path(&p).unwrap_or_else(|| panic!("{}: not recognized", p.display()))
+}
+
+/// Every record of the files under `dir` (relative to data/), files no reader recognizes
+/// (READMEs) left out.
+fn records_under(dir: &str) -> Vec<Record> {
+    record::collect_inputs(&[data(dir)])
+        .unwrap()
+        .iter()
+        .filter_map(|f| read_path(f))
+        .flatten()
+        .collect()
+}
+
 /// Every sample record bundled in data/records.
 pub fn all_sample_records() -> Vec<Record> {
-    let files = record::collect_inputs(&[data("records")]).unwrap();
-    files
-        .iter()
-        .flat_map(|f| match record::read_file(f, &ReadOptions::default()) {
-            FileOutcome::Records(r) => r,
-            FileOutcome::Unrecognized => vec![],
-            FileOutcome::Failed(e) => panic!("{e}"),
-        })
-        .collect()
+    records_under("records")
+}
+
+/// The bundled PEER AT2 records (data/records/peer_at2), read by the crate's reader: a
+/// reader regression fails the tests that use them.
+pub fn peer_records() -> Vec<Record> {
+    let recs = records_under("records/peer_at2");
+    assert_eq!(recs.len(), 9, "the 9 bundled AT2 records");
+    recs
 }
 
 /// A backend under test, with the relative accuracy against f64 that it promises: the
@@ -49,29 +68,58 @@ pub struct TestBackend {
     pub rel_tol: f64,
 }
 
-/// The GPU backend of `precision`, built once per test binary; `None` (after saying why) when
-/// this machine has no adapter for it, unless `QUAKESPEC_REQUIRE_GPU=1` (CI): then a missing
-/// adapter fails the test, so CI cannot pass by skipping.
-pub fn gpu(precision: Precision) -> Option<&'static GpuBackend> {
-    static F32: OnceLock<Option<GpuBackend>> = OnceLock::new();
-    static F64: OnceLock<Option<GpuBackend>> = OnceLock::new();
+/// The GPU backend of `precision`, built once per test binary, or why not.
+pub fn gpu_backend(precision: Precision) -> &'static Result<GpuBackend, GpuError> {
+    static F32: OnceLock<Result<GpuBackend, GpuError>> = OnceLock::new();
+    static F64: OnceLock<Result<GpuBackend, GpuError>> = OnceLock::new();
     let cell = match precision {
         Precision::F32 => &F32,
         Precision::F64 => &F64,
     };
-    cell.get_or_init(|| match GpuBackend::new(precision) {
+    cell.get_or_init(|| GpuBackend::new(precision))
+}
+
+/// The one reason a GPU test may skip: this machine has no adapter for the precision (none
+/// at all, or none with SHADER_F64 for f64). A device that does not open or a kernel that
+/// does not build is a failure, on every machine.
+pub fn no_adapter(e: &GpuError) -> bool {
+    matches!(e, GpuError::NoAdapter(_) | GpuError::NoF64 { .. })
+}
+
+/// `QUAKESPEC_REQUIRE_GPU=1` (CI): a missing adapter fails the GPU tests, so CI cannot pass
+/// by skipping them.
+pub fn gpu_required() -> bool {
+    std::env::var("QUAKESPEC_REQUIRE_GPU").as_deref() == Ok("1")
+}
+
+/// Why a GPU test cannot run here: `Ok(why)` when it may skip (no adapter, and not
+/// required), `Err(why)` when it must fail.
+pub fn gpu_unavailable(precision: Precision, e: &GpuError) -> Result<String, String> {
+    if !no_adapter(e) {
+        Err(format!("the {precision} GPU backend failed to start: {e}"))
+    } else if gpu_required() {
+        Err(format!(
+            "QUAKESPEC_REQUIRE_GPU=1 but there is no adapter for the {precision} GPU backend: {e}"
+        ))
+    } else {
+        Ok(format!("no adapter for the {precision} GPU backend: {e}"))
+    }
+}
+
+/// The GPU backend of `precision` for a test that also runs without it: `None` (after saying
+/// why) when this machine has no adapter for it; a panic for any other error, and for no
+/// adapter under `QUAKESPEC_REQUIRE_GPU=1`.
+pub fn gpu(precision: Precision) -> Option<&'static GpuBackend> {
+    match gpu_backend(precision) {
         Ok(b) => Some(b),
-        Err(e) => {
-            if std::env::var("QUAKESPEC_REQUIRE_GPU").as_deref() == Ok("1") {
-                panic!(
-                    "QUAKESPEC_REQUIRE_GPU=1 but the {precision} GPU backend is unavailable: {e}"
-                );
+        Err(e) => match gpu_unavailable(precision, e) {
+            Ok(why) => {
+                eprintln!("skipping the {precision} GPU backend: {why}");
+                None
             }
-            eprintln!("skipping the {precision} GPU backend: {e}");
-            None
-        }
-    })
-    .as_ref()
+            Err(why) => panic!("{why}"),
+        },
+    }
 }
 
 /// Every backend this machine can run, labelled: each behaviour test runs on all of them.
@@ -105,4 +153,22 @@ pub fn backends() -> Vec<TestBackend> {
         });
     }
     v
+}
+
+/// One record's peaks on every backend of [`backends`], each with its backend.
+pub fn peaks_on_every_backend(
+    record: &Record,
+    grid: &OscillatorGrid,
+    opts: &ResponseOptions,
+) -> Vec<(TestBackend, RecordPeaks)> {
+    backends()
+        .into_iter()
+        .map(|b| {
+            let peaks = b
+                .backend
+                .compute_one(record, grid, opts)
+                .unwrap_or_else(|e| panic!("[{}] {}: {e}", b.label, record.id));
+            (b, peaks)
+        })
+        .collect()
 }

@@ -1,6 +1,7 @@
 //! The GPU backend: every (record, period, damping) oscillator of a batch integrated in
 //! parallel by one WGSL compute kernel (shaders/oscillator.wgsl) through wgpu.
 //!
+//! - [`adapter`]: which adapter the backend opens (ranking, `QUAKESPEC_GPU_ADAPTER`).
 //! - [`layout`]: the structs that cross to the GPU and the packing of a batch into them
 //!   (all records of a batch in one samples buffer, a span table, an oscillator table).
 //! - [`mirror`]: the f32 kernel in plain Rust, for tests on machines with no adapter.
@@ -15,17 +16,23 @@
 //!
 //! Errors the GPU raises mid-batch (validation, out of memory, internal, device lost) are
 //! caught by error scopes and callbacks and come back as [`ResponseError::Gpu`], never as
-//! panics: `--backend auto` then falls back to the CPU.
+//! panics: [`AutoBackend`](crate::response::select::AutoBackend) then falls back to the CPU.
+//!
+//! Benchmarks time this backend through its public upload / run / read API
+//! ([`GpuBackend::upload`], [`GpuBackend::run_uploaded`], [`GpuBackend::read_uploaded`]);
+//! they live in [`crate::bench`].
 
+pub mod adapter;
 pub mod layout;
 pub mod mirror;
 
 use std::borrow::Cow;
 use std::fmt;
-use std::str::FromStr;
 use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant};
 
+pub use self::adapter::{ADAPTER_ENV, AdapterSummary, check_precision, probe_adapter};
+use self::adapter::{choose_adapter, new_instance};
 use self::layout::{BatchLimits, Packed, Params, Real};
 use crate::grid::OscillatorGrid;
 use crate::record::Record;
@@ -47,10 +54,6 @@ pub const DEFAULT_STEPS_PER_DISPATCH: u32 = 4096;
 /// The kernel's source, before specialization ([`shader_source`]).
 pub const SHADER_TEMPLATE: &str = include_str!("../../../shaders/oscillator.wgsl");
 
-/// Environment variable that picks an adapter by (case-insensitive) name substring, e.g.
-/// `QUAKESPEC_GPU_ADAPTER=llvmpipe` forces the software rasterizer on a machine with a GPU.
-pub const ADAPTER_ENV: &str = "QUAKESPEC_GPU_ADAPTER";
-
 /// Floating-point precision of the kernel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Precision {
@@ -61,31 +64,10 @@ pub enum Precision {
     F64,
 }
 
-impl Precision {
-    pub fn name(self) -> &'static str {
-        match self {
-            Precision::F32 => "f32",
-            Precision::F64 => "f64",
-        }
-    }
-}
-
-impl fmt::Display for Precision {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for Precision {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "f32" | "single" => Ok(Precision::F32),
-            "f64" | "double" => Ok(Precision::F64),
-            other => Err(format!("unknown precision '{other}': use f32 or f64")),
-        }
-    }
-}
+crate::response::named_options!(Precision, "precision",
+    F32 => "f32" | "single",
+    F64 => "f64" | "double",
+);
 
 /// Why the GPU backend could not be set up.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -119,129 +101,6 @@ impl From<GpuError> for ResponseError {
             other => ResponseError::Gpu(other.to_string()),
         }
     }
-}
-
-/// What `quakespec bench` and `--backend auto` print about the adapter.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct AdapterSummary {
-    pub name: String,
-    /// "DiscreteGpu", "IntegratedGpu", "VirtualGpu", "Cpu" or "Other".
-    pub device_type: String,
-    /// "vulkan", "metal", "dx12", "gl", ...
-    pub backend: String,
-    pub has_f64: bool,
-}
-
-impl AdapterSummary {
-    fn of(adapter: &wgpu::Adapter) -> Self {
-        let info = adapter.get_info();
-        AdapterSummary {
-            name: info.name,
-            device_type: format!("{:?}", info.device_type),
-            backend: info.backend.to_str().to_string(),
-            has_f64: adapter.features().contains(wgpu::Features::SHADER_F64),
-        }
-    }
-}
-
-impl fmt::Display for AdapterSummary {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{} ({}, {}, {})",
-            self.name,
-            self.device_type,
-            self.backend,
-            if self.has_f64 { "f64" } else { "no f64" }
-        )
-    }
-}
-
-/// The adapter [`GpuBackend::new`] would pick, if any; starts no device.
-pub fn probe_adapter() -> Option<AdapterSummary> {
-    choose_adapter(&new_instance())
-        .ok()
-        .map(|a| AdapterSummary::of(&a))
-}
-
-fn new_instance() -> wgpu::Instance {
-    // From the environment, so WGPU_BACKEND and friends work as wgpu documents them.
-    wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
-}
-
-/// Preference among adapters: a discrete GPU first, then integrated, virtual, other, and a
-/// CPU/software rasterizer last; among equals, a native API over GL.
-fn adapter_rank(info: &wgpu::AdapterInfo) -> (u8, u8) {
-    let device = match info.device_type {
-        wgpu::DeviceType::DiscreteGpu => 4,
-        wgpu::DeviceType::IntegratedGpu => 3,
-        wgpu::DeviceType::VirtualGpu => 2,
-        wgpu::DeviceType::Other => 1,
-        wgpu::DeviceType::Cpu => 0,
-    };
-    let api = match info.backend {
-        wgpu::Backend::Vulkan | wgpu::Backend::Metal | wgpu::Backend::Dx12 => 1,
-        _ => 0,
-    };
-    (device, api)
-}
-
-fn choose_adapter(instance: &wgpu::Instance) -> Result<wgpu::Adapter, GpuError> {
-    let all = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
-    let names: Vec<String> = all.iter().map(|a| a.get_info().name).collect();
-    let usable: Vec<wgpu::Adapter> = all
-        .into_iter()
-        .filter(|a| {
-            a.get_downlevel_capabilities()
-                .flags
-                .contains(wgpu::DownlevelFlags::COMPUTE_SHADERS)
-        })
-        .collect();
-    if let Ok(want) = std::env::var(ADAPTER_ENV) {
-        let want_l = want.to_ascii_lowercase();
-        return usable
-            .into_iter()
-            .find(|a| a.get_info().name.to_ascii_lowercase().contains(&want_l))
-            .ok_or_else(|| {
-                GpuError::NoAdapter(format!(
-                    "{ADAPTER_ENV}={want} matches no adapter with compute shaders (found: {})",
-                    if names.is_empty() {
-                        "none".to_string()
-                    } else {
-                        names.join("; ")
-                    }
-                ))
-            });
-    }
-    usable
-        .into_iter()
-        .max_by_key(|a| adapter_rank(&a.get_info()))
-        .ok_or_else(|| {
-            GpuError::NoAdapter(if names.is_empty() {
-                "wgpu found none (no GPU driver; on Linux, Mesa's lavapipe \
-                 (mesa-vulkan-drivers) gives a software one)"
-                    .to_string()
-            } else {
-                format!("none of [{}] has compute shaders", names.join("; "))
-            })
-        })
-}
-
-/// Whether an adapter with `features` can run the kernel at `precision`; the error names
-/// the adapter.
-pub fn check_precision(
-    adapter: &str,
-    device_type: &str,
-    features: wgpu::Features,
-    precision: Precision,
-) -> Result<(), GpuError> {
-    if precision == Precision::F64 && !features.contains(wgpu::Features::SHADER_F64) {
-        return Err(GpuError::NoF64 {
-            adapter: adapter.to_string(),
-            device_type: device_type.to_string(),
-        });
-    }
-    Ok(())
 }
 
 /// The kernel's WGSL for `precision`: the template with its element type and workgroup
@@ -641,26 +500,6 @@ impl GpuBackend {
         })
     }
 
-    /// Oscillator-steps per second of the dispatches alone: upload once, then the best of
-    /// `repeats` timed runs (dispatches + wait).
-    pub fn dispatch_only_throughput(
-        &self,
-        records: &[Record],
-        grid: &OscillatorGrid,
-        opts: &ResponseOptions,
-        repeats: usize,
-    ) -> Result<f64, ResponseError> {
-        let up = self.upload(records, grid, opts)?;
-        self.run_uploaded(&up)?; // warm-up: driver-side pipeline compilation, page-in
-        let best = (0..repeats.max(1))
-            .map(|_| self.run_uploaded(&up))
-            .collect::<Result<Vec<_>, _>>()?
-            .into_iter()
-            .min()
-            .unwrap_or_default();
-        Ok(up.oscillator_steps as f64 / best.as_secs_f64())
-    }
-
     /// Runs `f` inside error scopes for every error kind. Errors the scopes caught and
     /// faults the callbacks reported (device lost first: it explains the rest) become one
     /// [`ResponseError::Gpu`] that names the adapter.
@@ -844,51 +683,6 @@ impl GpuBackend {
         }
         Ok(())
     }
-}
-
-/// What `quakespec bench --backend gpu` prints.
-#[derive(Debug, Clone, PartialEq)]
-pub struct GpuBenchFigures {
-    pub adapter: AdapterSummary,
-    pub precision: Precision,
-    pub oscillator_steps: u64,
-    /// Best time of upload + dispatch + readback, s.
-    pub end_to_end_s: f64,
-    /// Best time of the dispatches alone (data already on the GPU), s.
-    pub dispatch_s: f64,
-    pub end_to_end_steps_per_s: f64,
-    pub dispatch_steps_per_s: f64,
-}
-
-/// Times the GPU backend on `records` × `grid` (exact method, no tail): best of three runs
-/// each of (a) upload + dispatch + readback and (b) dispatch alone, after a warm-up.
-pub fn bench_gpu(
-    records: &[Record],
-    grid: &OscillatorGrid,
-    precision: Precision,
-) -> Result<GpuBenchFigures, GpuError> {
-    const REPEATS: usize = 3;
-    let backend = GpuBackend::new(precision)?;
-    let opts = ResponseOptions::default();
-    let steps = oscillator_steps(records, grid, opts.tail_s);
-    backend.compute(records, grid, &opts)?; // warm-up
-    let mut end_to_end = Duration::MAX;
-    for _ in 0..REPEATS {
-        let t = Instant::now();
-        backend.compute(records, grid, &opts)?;
-        end_to_end = end_to_end.min(t.elapsed());
-    }
-    let dispatch_rate = backend.dispatch_only_throughput(records, grid, &opts, REPEATS)?;
-    let dispatch_s = steps as f64 / dispatch_rate;
-    Ok(GpuBenchFigures {
-        adapter: backend.adapter.clone(),
-        precision,
-        oscillator_steps: steps,
-        end_to_end_s: end_to_end.as_secs_f64(),
-        dispatch_s,
-        end_to_end_steps_per_s: steps as f64 / end_to_end.as_secs_f64(),
-        dispatch_steps_per_s: dispatch_rate,
-    })
 }
 
 #[cfg(test)]

@@ -1,0 +1,444 @@
+//! Which backend runs: `auto`, `gpu` or `cpu`, and the GPU → CPU fallback of `auto`.
+//!
+//! [`AutoBackend::select`] makes the choice once, with a reason for the summary line;
+//! [`AutoBackend::compute_batch`] is then called batch after batch. Under `auto`, a GPU
+//! error mid-run (device lost, out of memory, validation: [`ResponseError::Gpu`]) sends that
+//! batch and every later one to the CPU backend, and the batch that fell back says so in
+//! [`Computed::fallback`], for the caller to print; the library prints nothing.
+//!
+//! `auto` takes the adapter the GPU backend would open (discrete over integrated over
+//! virtual: [`gpu::adapter`]) when the exact method is asked for, and the CPU otherwise:
+//! when there is no adapter, when the GPU cannot start, and when the only adapter is a
+//! software one (lavapipe and the like run the kernel on the CPU, ~7× slower than the CPU
+//! backend itself; README, Benchmarks), unless [`gpu::ADAPTER_ENV`] names an adapter:
+//! then that adapter is taken, software or not.
+
+use std::fmt;
+use std::sync::OnceLock;
+
+use super::cpu::CpuBackend;
+use super::gpu::{self, AdapterSummary, GpuBackend, GpuError, Precision};
+use super::{Backend, Method, RecordPeaks, ResponseError, ResponseOptions};
+use crate::grid::OscillatorGrid;
+use crate::record::Record;
+
+/// Which backend to run (`--backend`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum BackendChoice {
+    /// A hardware GPU when one is found and the method is exact, else the CPU; a GPU failure
+    /// mid-run moves the rest of the run to the CPU.
+    #[default]
+    Auto,
+    /// The GPU backend, or an error saying why not.
+    Gpu,
+    /// The CPU backend.
+    Cpu,
+}
+
+super::named_options!(BackendChoice, "backend",
+    Auto => "auto",
+    Gpu => "gpu",
+    Cpu => "cpu",
+);
+
+/// Why the backend asked for cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SelectError {
+    #[error(
+        "the gpu backend integrates the exact method only, not {method}; choose the cpu \
+         (or auto) backend for {method}"
+    )]
+    MethodNotOnGpu { method: Method },
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+}
+
+/// A batch's peaks, and whether this batch is the one that moved the run to the CPU.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Computed {
+    /// One result per record, in order (as [`Backend::compute`] returns them).
+    pub peaks: Vec<Result<RecordPeaks, ResponseError>>,
+    /// Set on the one batch whose GPU run failed and was recomputed on the CPU.
+    pub fallback: Option<Fallback>,
+}
+
+/// The GPU failed and the run goes on on the CPU: what failed and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fallback {
+    /// The failed backend's [`Backend::describe`].
+    pub from: String,
+    /// Its error (a [`ResponseError::Gpu`]).
+    pub error: ResponseError,
+}
+
+impl fmt::Display for Fallback {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} failed ({}); this and the remaining batches go to the CPU",
+            self.from, self.error
+        )
+    }
+}
+
+/// The backend chosen by [`BackendChoice`], with the reason, and for `auto` the fallback to
+/// the CPU. Cheap to share across threads (`&AutoBackend` is `Sync`).
+pub struct AutoBackend {
+    /// The backend chosen: the GPU's, or the CPU's when that was chosen.
+    primary: Box<dyn Backend>,
+    /// Whether a GPU error moves the run to the CPU (`auto`) or is returned (`gpu`).
+    falls_back: bool,
+    reason: String,
+    /// Set once, by the first batch whose primary run failed with a GPU error.
+    fallback: OnceLock<Fallback>,
+}
+
+impl fmt::Debug for AutoBackend {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("AutoBackend")
+            .field("primary", &self.primary.describe())
+            .field("falls_back", &self.falls_back)
+            .field("reason", &self.reason)
+            .field("fallback", &self.fallback.get())
+            .finish()
+    }
+}
+
+impl AutoBackend {
+    /// Chooses the backend for `choice` (see the module docs for `auto`'s rules): `gpu`
+    /// fails with the reason when the GPU cannot run `method` or cannot start; `auto` and
+    /// `cpu` always give a backend.
+    pub fn select(
+        choice: BackendChoice,
+        precision: Precision,
+        method: Method,
+    ) -> Result<Self, SelectError> {
+        match choice {
+            BackendChoice::Cpu => Ok(Self::cpu("asked for")),
+            BackendChoice::Gpu => {
+                if method != Method::Exact {
+                    return Err(SelectError::MethodNotOnGpu { method });
+                }
+                Ok(AutoBackend {
+                    primary: Box::new(GpuBackend::new(precision)?),
+                    falls_back: false,
+                    reason: "asked for".into(),
+                    fallback: OnceLock::new(),
+                })
+            }
+            BackendChoice::Auto => {
+                let forced = std::env::var_os(gpu::ADAPTER_ENV).is_some();
+                let adapter = match auto_adapter(method, gpu::probe_adapter(), forced) {
+                    Ok(a) => a,
+                    Err(why) => return Ok(Self::cpu(format!("auto: {why}"))),
+                };
+                Ok(match GpuBackend::new(precision) {
+                    Ok(b) => Self::with_fallback(
+                        b,
+                        format!(
+                            "auto: found {} adapter {}",
+                            adapter.device_type, adapter.name
+                        ),
+                    ),
+                    Err(e) => Self::cpu(format!("auto: the GPU could not start ({e})")),
+                })
+            }
+        }
+    }
+
+    /// `primary` with `auto`'s fallback: a [`ResponseError::Gpu`] from it sends that batch
+    /// and every later one to the CPU backend. For a GPU backend set up by hand
+    /// ([`GpuBackend::with_steps_per_dispatch`], say).
+    pub fn with_fallback(primary: impl Backend + 'static, reason: impl Into<String>) -> Self {
+        AutoBackend {
+            primary: Box::new(primary),
+            falls_back: true,
+            reason: reason.into(),
+            fallback: OnceLock::new(),
+        }
+    }
+
+    fn cpu(reason: impl Into<String>) -> Self {
+        AutoBackend {
+            primary: Box::new(CpuBackend),
+            falls_back: false,
+            reason: reason.into(),
+            fallback: OnceLock::new(),
+        }
+    }
+
+    /// Why this backend runs, for the summary line ("asked for", "auto: found DiscreteGpu
+    /// adapter ...", "auto: no GPU adapter: ..."), and, once the run has fallen back, that
+    /// it did.
+    pub fn reason(&self) -> String {
+        match self.fallback.get() {
+            None => self.reason.clone(),
+            Some(f) => format!("{}; then the GPU failed: {}", self.reason, f.error),
+        }
+    }
+
+    /// The fallback, once it has happened (it happens at most once).
+    pub fn fallback(&self) -> Option<&Fallback> {
+        self.fallback.get()
+    }
+
+    /// Peaks for a batch, on the chosen backend or, after a GPU error under `auto`, on the
+    /// CPU; [`Computed::fallback`] is set on the batch where that happened.
+    pub fn compute_batch(
+        &self,
+        records: &[Record],
+        grid: &OscillatorGrid,
+        opts: &ResponseOptions,
+    ) -> Result<Computed, ResponseError> {
+        if self.fallback.get().is_none() {
+            match self.primary.compute(records, grid, opts) {
+                Err(error @ ResponseError::Gpu(_)) if self.falls_back => {
+                    let new = Fallback {
+                        from: self.primary.describe(),
+                        error,
+                    };
+                    // Another thread's batch may have failed first; then that one reports.
+                    let fallback = self.fallback.set(new.clone()).is_ok().then_some(new);
+                    return Ok(Computed {
+                        peaks: CpuBackend.compute(records, grid, opts)?,
+                        fallback,
+                    });
+                }
+                other => {
+                    return other.map(|peaks| Computed {
+                        peaks,
+                        fallback: None,
+                    });
+                }
+            }
+        }
+        Ok(Computed {
+            peaks: CpuBackend.compute(records, grid, opts)?,
+            fallback: None,
+        })
+    }
+}
+
+impl Backend for AutoBackend {
+    /// The backend now running: the chosen one's description, or the CPU's after a fallback.
+    fn describe(&self) -> String {
+        match self.fallback.get() {
+            None => self.primary.describe(),
+            Some(_) => CpuBackend.describe(),
+        }
+    }
+
+    /// [`AutoBackend::compute_batch`] without the fallback report ([`AutoBackend::fallback`]
+    /// still tells).
+    fn compute(
+        &self,
+        records: &[Record],
+        grid: &OscillatorGrid,
+        opts: &ResponseOptions,
+    ) -> Result<Vec<Result<RecordPeaks, ResponseError>>, ResponseError> {
+        self.compute_batch(records, grid, opts).map(|c| c.peaks)
+    }
+}
+
+/// `auto`'s rule on what the probe found: the adapter to open, or why the CPU runs instead.
+fn auto_adapter(
+    method: Method,
+    probed: Result<AdapterSummary, GpuError>,
+    adapter_named: bool,
+) -> Result<AdapterSummary, String> {
+    if method != Method::Exact {
+        return Err(format!("{method} runs on the CPU"));
+    }
+    let adapter = probed.map_err(|e| e.to_string())?;
+    if adapter.is_software() && !adapter_named {
+        return Err(format!(
+            "the only adapter, {}, is a software one, slower than the CPU backend",
+            adapter.name
+        ));
+    }
+    Ok(adapter)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    use super::*;
+    use crate::bench::Workload;
+
+    fn adapter(device_type: &str) -> AdapterSummary {
+        AdapterSummary {
+            name: "Test Adapter 1".into(),
+            device_type: device_type.into(),
+            backend: "vulkan".into(),
+            has_f64: true,
+        }
+    }
+
+    #[test]
+    fn choice_parses_and_prints_its_name() {
+        for c in [BackendChoice::Auto, BackendChoice::Gpu, BackendChoice::Cpu] {
+            assert_eq!(c.name().parse::<BackendChoice>(), Ok(c));
+            assert_eq!(c.to_string(), c.name());
+        }
+        assert_eq!(" GPU ".parse::<BackendChoice>(), Ok(BackendChoice::Gpu));
+        let e = "cuda".parse::<BackendChoice>().unwrap_err();
+        assert!(
+            e.contains("'cuda'") && e.contains("auto, gpu or cpu"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn auto_takes_a_hardware_gpu_for_the_exact_method() {
+        for t in ["DiscreteGpu", "IntegratedGpu", "VirtualGpu"] {
+            assert_eq!(
+                auto_adapter(Method::Exact, Ok(adapter(t)), false),
+                Ok(adapter(t))
+            );
+        }
+    }
+
+    #[test]
+    fn auto_keeps_the_cpu_for_newmark_no_adapter_and_a_software_adapter() {
+        for m in [Method::NewmarkAverage, Method::NewmarkLinear] {
+            let why = auto_adapter(m, Ok(adapter("DiscreteGpu")), false).unwrap_err();
+            assert_eq!(why, format!("{m} runs on the CPU"));
+        }
+        let none = GpuError::NoAdapter("wgpu found none".into());
+        assert_eq!(
+            auto_adapter(Method::Exact, Err(none), false),
+            Err("no GPU adapter: wgpu found none".into())
+        );
+        let why = auto_adapter(Method::Exact, Ok(adapter("Cpu")), false).unwrap_err();
+        assert!(
+            why.contains("Test Adapter 1") && why.contains("software"),
+            "{why}"
+        );
+        // Named by QUAKESPEC_GPU_ADAPTER, a software adapter is taken.
+        assert_eq!(
+            auto_adapter(Method::Exact, Ok(adapter("Cpu")), true),
+            Ok(adapter("Cpu"))
+        );
+    }
+
+    #[test]
+    fn gpu_refuses_newmark_before_looking_for_an_adapter() {
+        let e = AutoBackend::select(BackendChoice::Gpu, Precision::F32, Method::NewmarkLinear)
+            .unwrap_err();
+        assert_eq!(
+            e,
+            SelectError::MethodNotOnGpu {
+                method: Method::NewmarkLinear
+            }
+        );
+        assert!(e.to_string().contains("newmark-linear"), "{e}");
+        let cpu = AutoBackend::select(BackendChoice::Cpu, Precision::F32, Method::Exact).unwrap();
+        assert_eq!(cpu.reason(), "asked for");
+        assert_eq!(cpu.describe(), CpuBackend.describe());
+    }
+
+    /// A backend whose every call fails as a lost GPU would, counting its calls.
+    #[derive(Default)]
+    struct LostGpu {
+        calls: Arc<AtomicUsize>,
+    }
+
+    impl Backend for LostGpu {
+        fn describe(&self) -> String {
+            "lost gpu".into()
+        }
+        fn compute(
+            &self,
+            _: &[Record],
+            _: &OscillatorGrid,
+            _: &ResponseOptions,
+        ) -> Result<Vec<Result<RecordPeaks, ResponseError>>, ResponseError> {
+            self.calls.fetch_add(1, Ordering::SeqCst);
+            Err(ResponseError::Gpu("device lost (Unknown)".into()))
+        }
+    }
+
+    fn small_workload() -> (Vec<Record>, OscillatorGrid) {
+        let w = Workload {
+            records: 2,
+            samples: 400,
+            ..Workload::default()
+        };
+        (w.records(), w.grid())
+    }
+
+    /// The first batch's GPU error is reported once, that batch and the next are the CPU's
+    /// own results, and the GPU is not asked again.
+    #[test]
+    fn a_gpu_error_moves_this_and_later_batches_to_the_cpu_and_is_reported_once() {
+        let (records, grid) = small_workload();
+        let opts = ResponseOptions::default();
+        let gpu = LostGpu::default();
+        let calls = gpu.calls.clone();
+        let auto = AutoBackend::with_fallback(gpu, "auto: test");
+        assert_eq!(auto.describe(), "lost gpu");
+        let cpu = CpuBackend.compute(&records, &grid, &opts).unwrap();
+        let first = auto.compute_batch(&records, &grid, &opts).unwrap();
+        let f = first
+            .fallback
+            .expect("the first batch reports the fallback");
+        assert_eq!(f.from, "lost gpu");
+        assert_eq!(f.error, ResponseError::Gpu("device lost (Unknown)".into()));
+        assert_eq!(
+            f.to_string(),
+            "lost gpu failed (GPU: device lost (Unknown)); this and the remaining batches go \
+             to the CPU"
+        );
+        assert_eq!(first.peaks, cpu);
+        let second = auto.compute_batch(&records, &grid, &opts).unwrap();
+        assert_eq!(second.fallback, None, "reported once");
+        assert_eq!(second.peaks, cpu);
+        assert_eq!(
+            calls.load(Ordering::SeqCst),
+            1,
+            "the GPU is not asked again"
+        );
+        assert_eq!(auto.fallback(), Some(&f));
+        assert_eq!(auto.describe(), CpuBackend.describe());
+        assert_eq!(
+            auto.reason(),
+            "auto: test; then the GPU failed: GPU: device lost (Unknown)"
+        );
+    }
+
+    /// `--backend gpu` asked for the GPU: its error is the caller's, not a silent CPU run.
+    #[test]
+    fn without_fallback_a_gpu_error_is_returned() {
+        let (records, grid) = small_workload();
+        let asked = AutoBackend {
+            primary: Box::new(LostGpu::default()),
+            falls_back: false,
+            reason: "asked for".into(),
+            fallback: OnceLock::new(),
+        };
+        assert_eq!(
+            asked.compute_batch(&records, &grid, &ResponseOptions::default()),
+            Err(ResponseError::Gpu("device lost (Unknown)".into()))
+        );
+        assert_eq!(asked.fallback(), None);
+    }
+
+    /// Errors that are not the GPU's (a method the backend refuses) are never a reason to
+    /// fall back: the CPU would hide a caller's mistake.
+    #[test]
+    fn only_gpu_errors_fall_back() {
+        let (records, grid) = small_workload();
+        let auto = AutoBackend::with_fallback(crate::response::reference::ReferenceBackend, "t");
+        let newmark = ResponseOptions {
+            method: Method::NewmarkAverage,
+            ..Default::default()
+        };
+        assert!(matches!(
+            auto.compute_batch(&records, &grid, &newmark),
+            Err(ResponseError::Unsupported(_))
+        ));
+        assert_eq!(auto.fallback(), None);
+    }
+}

@@ -1,0 +1,400 @@
+//! The GPU backend on a real adapter, one trial per (check, precision).
+//!
+//! A trial needs an adapter for its precision. Where this machine has none (no adapter at
+//! all, or none with SHADER_F64 for f64) the trial reports itself *ignored*, saying why,
+//! unless `QUAKESPEC_REQUIRE_GPU=1` (CI), where it fails. Every other error of
+//! `GpuBackend::new` (a device that does not open, a kernel that does not build) fails it,
+//! on every machine. libtest cannot mark a test ignored at run time, so this target runs on
+//! libtest-mimic (`harness = false`); `cargo test --test gpu -- --list` lists the trials.
+//!
+//! What needs no adapter (kernel validation by naga, the Pod/WGSL layout, the plain-Rust
+//! mirror against the reference) is in the unit tests of src/response/gpu, so a broken
+//! kernel fails on a machine with no GPU too.
+
+mod common;
+
+use libtest_mimic::{Arguments, Completion, Failed, Trial};
+use quakespec::bench::{self, Workload};
+use quakespec::grid::OscillatorGrid;
+use quakespec::record::Record;
+use quakespec::response::cpu::CpuBackend;
+use quakespec::response::gpu::layout::BatchLimits;
+use quakespec::response::gpu::{GpuBackend, Precision, WORKGROUP_SIZE, mirror};
+use quakespec::response::{
+    AutoBackend, Backend, Method, RecordPeaks, ResponseError, ResponseOptions, compare,
+    oscillator_steps,
+};
+
+type Check = fn(&'static GpuBackend) -> Result<(), Failed>;
+
+const F32: &[Precision] = &[Precision::F32];
+const BOTH: &[Precision] = &[Precision::F32, Precision::F64];
+
+const CHECKS: &[(&str, &[Precision], Check)] = &[
+    ("kernel_matches_its_mirror", F32, kernel_matches_its_mirror),
+    (
+        "matches_the_cpu_on_synthetic_records",
+        BOTH,
+        matches_the_cpu_on_synthetic_records,
+    ),
+    (
+        "matches_the_cpu_on_real_records",
+        BOTH,
+        matches_the_cpu_on_real_records,
+    ),
+    (
+        "a_mixed_batch_gives_what_each_record_gives_alone",
+        BOTH,
+        a_mixed_batch_gives_what_each_record_gives_alone,
+    ),
+    (
+        "chunked_time_loop_equals_unchunked",
+        BOTH,
+        chunked_time_loop_equals_unchunked,
+    ),
+    (
+        "split_batches_and_2d_dispatch_equal_one_batch",
+        F32,
+        split_batches_and_2d_dispatch_equal_one_batch,
+    ),
+    (
+        "dispatch_only_runs_reproduce_compute",
+        F32,
+        dispatch_only_runs_reproduce_compute,
+    ),
+    (
+        "device_loss_is_an_error_not_a_panic",
+        F32,
+        device_loss_is_an_error_not_a_panic,
+    ),
+    (
+        "auto_finishes_on_the_cpu_after_device_loss",
+        F32,
+        auto_finishes_on_the_cpu_after_device_loss,
+    ),
+    (
+        "newmark_is_refused_not_miscomputed",
+        F32,
+        newmark_is_refused_not_miscomputed,
+    ),
+    (
+        "bench_gpu_times_the_workload_it_was_given",
+        F32,
+        bench_gpu_times_the_workload_it_was_given,
+    ),
+];
+
+fn main() {
+    let args = Arguments::from_args();
+    let trials = CHECKS
+        .iter()
+        .flat_map(|&(name, precisions, check)| {
+            precisions.iter().map(move |&p| {
+                Trial::ignorable_test(format!("{p}::{name}"), move || on_adapter(p, check))
+            })
+        })
+        .collect();
+    libtest_mimic::run(&args, trials).exit();
+}
+
+/// Runs `check` on the shared backend of `precision`, or says why it cannot.
+fn on_adapter(precision: Precision, check: Check) -> Result<Completion, Failed> {
+    match common::gpu_backend(precision) {
+        Ok(gpu) => check(gpu).map(|()| Completion::Completed),
+        Err(e) => match common::gpu_unavailable(precision, e) {
+            Ok(why) => Ok(Completion::ignored_with(why)),
+            Err(why) => Err(why.into()),
+        },
+    }
+}
+
+/// Relative agreement each precision promises against the CPU's f64: the f32 kernel's
+/// increment form keeps 2e-5 (../shared/numerics.md); f64 differs by rounding, 1e-11.
+fn cpu_tolerance(p: Precision) -> f64 {
+    match p {
+        Precision::F32 => 2e-5,
+        Precision::F64 => 1e-11,
+    }
+}
+
+/// Records and the grid a check runs them on.
+struct Case {
+    recs: Vec<Record>,
+    grid: OscillatorGrid,
+}
+
+impl Case {
+    /// The mixed batch (dt 0.005–0.02 s, 1500–6000 samples) on the wide grid (PGA and 60
+    /// periods 0.01–20 s × damping 0.005, 0.05, 0.3).
+    fn mixed() -> Self {
+        Case::of(bench::mixed_records())
+    }
+
+    fn of(recs: Vec<Record>) -> Self {
+        Case {
+            recs,
+            grid: bench::wide_grid(),
+        }
+    }
+
+    fn peaks(
+        &self,
+        backend: &dyn Backend,
+        opts: &ResponseOptions,
+    ) -> Result<Vec<RecordPeaks>, Failed> {
+        Ok(backend.compute_all(&self.recs, &self.grid, opts)?)
+    }
+
+    /// [`compare::batches`] on this case, printing the margins (this harness does not
+    /// capture output).
+    fn agree(
+        &self,
+        label: &str,
+        got: &[RecordPeaks],
+        want: &[RecordPeaks],
+        tolerance: f64,
+    ) -> Result<(), Failed> {
+        let worst = compare::batches(label, &self.recs, &self.grid, got, want, tolerance)?;
+        eprintln!("{label}: {worst} (tolerance {tolerance:e})");
+        Ok(())
+    }
+}
+
+/// The kernel computes what its plain-Rust mirror computes, to f32 rounding (a GPU compiler
+/// may fuse multiply-adds that Rust does not; 1e-6 is a few f32 ulps accumulated).
+fn kernel_matches_its_mirror(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    let c = Case::mixed();
+    let opts = ResponseOptions {
+        tail_s: 1.0,
+        ..Default::default()
+    };
+    let got = c.peaks(gpu, &opts)?;
+    let want = mirror::compute(
+        &c.recs,
+        &c.grid,
+        &opts,
+        &gpu.batch_limits(),
+        gpu.steps_per_dispatch(),
+    )?;
+    c.agree("kernel f32 vs mirror", &got, &want, 1e-6)
+}
+
+/// The GPU against the CPU's f64 on `c`, with `opts`, within the precision's promise.
+fn matches_the_cpu(
+    gpu: &GpuBackend,
+    what: &str,
+    c: &Case,
+    opts: &ResponseOptions,
+) -> Result<(), Failed> {
+    let p = gpu.precision();
+    c.agree(
+        &format!("gpu {p} vs cpu f64, {what}"),
+        &c.peaks(gpu, opts)?,
+        &c.peaks(&CpuBackend, opts)?,
+        cpu_tolerance(p),
+    )
+}
+
+fn matches_the_cpu_on_synthetic_records(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    matches_the_cpu(
+        gpu,
+        "synthetic",
+        &Case::mixed(),
+        &ResponseOptions::default(),
+    )
+}
+
+fn matches_the_cpu_on_real_records(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    let c = Case::of(common::peer_records());
+    matches_the_cpu(gpu, "PEER records", &c, &ResponseOptions::default())
+}
+
+/// Records packed together (mixed dt, mixed lengths, a tail) give exactly what each gives
+/// alone: spans and per-record coefficients are not mixed up; and the batch with a tail
+/// matches the CPU's.
+fn a_mixed_batch_gives_what_each_record_gives_alone(
+    gpu: &'static GpuBackend,
+) -> Result<(), Failed> {
+    let c = Case::mixed();
+    let opts = ResponseOptions {
+        tail_s: 1.5,
+        ..Default::default()
+    };
+    let together = c.peaks(gpu, &opts)?;
+    let alone = c
+        .recs
+        .iter()
+        .map(|r| gpu.compute_one(r, &c.grid, &opts))
+        .collect::<Result<Vec<_>, _>>()?;
+    let p = gpu.precision();
+    c.agree(&format!("gpu {p} batch vs alone"), &together, &alone, 0.0)?;
+    matches_the_cpu(gpu, "with a tail", &c, &opts)
+}
+
+/// Many short dispatches (state carried in the buffer between them) give what one long one
+/// gives. Not bit for bit: a GPU compiler may contract multiply-adds differently in the
+/// unrolled body and in the remainder of loops whose trip counts differ; 1e-7 is about one
+/// f32 ulp.
+fn chunked_time_loop_equals_unchunked(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    let p = gpu.precision();
+    let c = Case::mixed();
+    let opts = ResponseOptions::default();
+    let whole = GpuBackend::new(p)?.with_steps_per_dispatch(u32::MAX);
+    let chunked = GpuBackend::new(p)?.with_steps_per_dispatch(317);
+    c.agree(
+        &format!("gpu {p} chunked vs unchunked"),
+        &c.peaks(&chunked, &opts)?,
+        &c.peaks(&whole, &opts)?,
+        1e-7,
+    )
+}
+
+/// Batches split by small limits, and 2-D dispatches over many rows, give exactly what one
+/// batch gives.
+fn split_batches_and_2d_dispatch_equal_one_batch(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    let c = Case::of(
+        bench::mixed_records()
+            .into_iter()
+            .map(|mut r| {
+                r.accel_mps2.truncate(1000);
+                r
+            })
+            .collect(),
+    );
+    let opts = ResponseOptions::default();
+    let one = c.peaks(gpu, &opts)?;
+    let small = GpuBackend::new(Precision::F32)?.with_batch_limits(BatchLimits {
+        max_binding_bytes: 100 * 48,
+        max_workgroups_per_dim: 1,
+        workgroup_size: WORKGROUP_SIZE,
+    });
+    c.agree(
+        "gpu f32 split batches vs one",
+        &c.peaks(&small, &opts)?,
+        &one,
+        0.0,
+    )?;
+    let wide = GpuBackend::new(Precision::F32)?.with_batch_limits(BatchLimits {
+        max_workgroups_per_dim: 2,
+        ..gpu.batch_limits()
+    });
+    c.agree(
+        "gpu f32 2-D dispatch vs 1-D",
+        &c.peaks(&wide, &opts)?,
+        &one,
+        0.0,
+    )
+}
+
+/// The benchmark's path (upload once, run twice, read) gives exactly what `compute` gives:
+/// a re-run starts from rest.
+fn dispatch_only_runs_reproduce_compute(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    let c = Case::mixed();
+    let opts = ResponseOptions::default();
+    let up = gpu.upload(&c.recs, &c.grid, &opts)?;
+    gpu.run_uploaded(&up)?;
+    gpu.run_uploaded(&up)?;
+    let again = gpu.read_uploaded(&up)?;
+    c.agree(
+        "gpu f32 re-run upload vs compute",
+        &again,
+        &c.peaks(gpu, &opts)?,
+        0.0,
+    )?;
+    if up.oscillator_steps != oscillator_steps(&c.recs, &c.grid, 0.0) {
+        return Err(format!("uploaded {} oscillator-steps", up.oscillator_steps).into());
+    }
+    Ok(())
+}
+
+/// A lost device mid-session is an error from `compute` that names the adapter, never a
+/// panic.
+fn device_loss_is_an_error_not_a_panic(_: &'static GpuBackend) -> Result<(), Failed> {
+    let gpu = GpuBackend::new(Precision::F32)?;
+    gpu.destroy_device();
+    match gpu.compute(
+        &bench::mixed_records(),
+        &bench::wide_grid(),
+        &ResponseOptions::default(),
+    ) {
+        Err(ResponseError::Gpu(m))
+            if m.contains(&gpu.adapter().name) && m.contains("device lost") =>
+        {
+            eprintln!("after device loss: {m}");
+            Ok(())
+        }
+        other => Err(format!(
+            "expected a GPU error naming the adapter and the lost device, got {other:?}"
+        )
+        .into()),
+    }
+}
+
+/// `auto` on a device that is lost: the batch is the CPU's own result, the fallback is
+/// reported once with the GPU's error, and the next batch goes to the CPU unasked.
+fn auto_finishes_on_the_cpu_after_device_loss(_: &'static GpuBackend) -> Result<(), Failed> {
+    let gpu = GpuBackend::new(Precision::F32)?;
+    let adapter = gpu.adapter().name.clone();
+    gpu.destroy_device();
+    let auto = AutoBackend::with_fallback(gpu, "auto: test");
+    let c = Case::mixed();
+    let opts = ResponseOptions::default();
+    let cpu = CpuBackend.compute(&c.recs, &c.grid, &opts)?;
+    let first = auto.compute_batch(&c.recs, &c.grid, &opts)?;
+    let Some(f) = &first.fallback else {
+        return Err("no fallback reported after device loss".into());
+    };
+    if !matches!(&f.error, ResponseError::Gpu(m) if m.contains(&adapter) && m.contains("device lost"))
+    {
+        return Err(format!("fallback error: {f}").into());
+    }
+    eprintln!("warning: {f}");
+    let second = auto.compute_batch(&c.recs, &c.grid, &opts)?;
+    if first.peaks != cpu || second.peaks != cpu || second.fallback.is_some() {
+        return Err("after the fallback the batches must be the CPU's, reported once".into());
+    }
+    if auto.describe() != CpuBackend.describe() {
+        return Err(format!("describes itself as {}", auto.describe()).into());
+    }
+    Ok(())
+}
+
+fn newmark_is_refused_not_miscomputed(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    let opts = ResponseOptions {
+        method: Method::NewmarkAverage,
+        ..Default::default()
+    };
+    match gpu.compute(&bench::mixed_records(), &bench::wide_grid(), &opts) {
+        Err(ResponseError::Unsupported(m)) if m.contains("newmark-average") => Ok(()),
+        other => Err(format!("expected newmark to be refused, got {other:?}").into()),
+    }
+}
+
+/// `quakespec bench --backend gpu`: both figures count the workload's oscillator-steps
+/// (2 records × 1999 steps × 333 oscillators) and name the adapter they ran on.
+fn bench_gpu_times_the_workload_it_was_given(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    let w = Workload {
+        records: 2,
+        samples: 2000,
+        ..Default::default()
+    };
+    let f = bench::bench_gpu(gpu, &w.records(), &w.grid(), 2)?;
+    let [end_to_end, dispatch] = f.figures();
+    eprintln!(
+        "bench_gpu on {}: {:.3e} oscillator-steps/s end to end, {:.3e} dispatch only",
+        f.adapter,
+        end_to_end.steps_per_s(),
+        dispatch.steps_per_s()
+    );
+    let ok = f.oscillator_steps == 2 * 1999 * 333
+        && [&end_to_end, &dispatch]
+            .iter()
+            .all(|g| g.oscillator_steps == f.oscillator_steps)
+        && (end_to_end.label.as_str(), dispatch.label.as_str()) == ("gpu", "gpu-disp")
+        && f.adapter == *gpu.adapter();
+    if ok {
+        Ok(())
+    } else {
+        Err(format!("{f:?}").into())
+    }
+}
