@@ -15,7 +15,8 @@ OUT=${OUT:-/tmp/out}
 nvidia-smi --query-gpu=name,driver_version --format=csv,noheader
 # CARGO_MANIFEST_DIR is compiled in as this machine's path; the tests find data/ through it.
 mkdir -p /work && ln -sfn "$PWD" /work/main
-echo "== GPU tests (lib: response::gpu)"; $B/test-lib gpu 2>&1 | tail -5
+echo "== GPU tests: no adapter needed (lib: response::gpu), then on the adapter"
+$B/test-lib response::gpu 2>&1 | tail -3; $B/test-gpu 2>&1 | tail -25
 echo "== oracle and behaviour tests, every backend"; $B/test-oracles 2>&1 | tail -3; $B/test-spectra 2>&1 | tail -3
 echo "== bench"; $B/quakespec bench --backend cpu,gpu 2>&1 | tee "$OUT/bench.txt"
 $B/quakespec bench --backend gpu --precision f64 2>&1 | tee -a "$OUT/bench.txt"

@@ -20,13 +20,14 @@ if ! ls .gl/*.deb >/dev/null 2>&1; then
   (cd .gl && apt-get $o download libvulkan1 libegl1 libglvnd0 libopengl0 libgl1 libglx0 libgles2)
 fi
 
-# The release binary, the GPU unit tests (lib test binary), the oracle and behaviour test
+# The release binary, the unit tests (lib test binary: the kernel's validation, layout and
+# mirror), the GPU tests on the adapter (tests/gpu.rs), the oracle and behaviour test
 # binaries and the suite generator; stripped to fit the 64 MiB carry limit. (The CLI tests
 # find the binary by a path compiled in, so they stay here.)
 cargo build --release --bin quakespec --example make_suite
 rm -rf .device-bin && mkdir -p .device-bin
 cp target/release/quakespec target/release/examples/make_suite .device-bin/
-for t in lib oracles spectra; do
+for t in lib gpu oracles spectra; do
   if [ "$t" = lib ]; then sel=(--lib); else sel=(--test "$t"); fi
   exe=$(cargo test --release "${sel[@]}" --no-run --message-format=json 2>/dev/null \
     | grep -o '"executable":"[^"]*"' | tail -1 | cut -d'"' -f4)
