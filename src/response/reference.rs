@@ -16,8 +16,11 @@ pub fn oscillator_peaks(osc: Oscillator, dt_s: f64, accel_mps2: &[f64]) -> Peaks
         return rigid_peaks(accel_mps2);
     }
     let c: Coefficients = coefficients::exact(osc, dt_s);
+    let a = c.a();
+    let (mut u, mut v) = (0.0_f64, 0.0_f64);
     let mut peaks = Peaks::default();
-    for (u, v) in states(&c, accel_mps2) {
+    for k in 0..accel_mps2.len().saturating_sub(1) {
+        (u, v) = step(&a, &c, (u, v), accel_mps2[k], accel_mps2[k + 1]);
         // Absolute acceleration u'' + a_g = −(2ξω u' + ω² u), from the equation of motion.
         let at = -(c.two_xi_omega * v + c.omega2 * u);
         peaks.sd_m = peaks.sd_m.max(u.abs());
@@ -27,18 +30,14 @@ pub fn oscillator_peaks(osc: Oscillator, dt_s: f64, accel_mps2: &[f64]) -> Peaks
     peaks
 }
 
-/// The state (u, u') at samples 1 … n−1, from rest at sample 0:
-/// x[k+1] = A x[k] + B0 a[k] + B1 a[k+1].
-fn states<'a>(c: &Coefficients, accel_mps2: &'a [f64]) -> impl Iterator<Item = (f64, f64)> + 'a {
-    let (a, b0, b1) = (c.a(), c.b0, c.b1);
-    accel_mps2.windows(2).scan((0.0_f64, 0.0_f64), move |x, w| {
-        let (u, v) = *x;
-        *x = (
-            a[0][0] * u + a[0][1] * v + b0[0] * w[0] + b1[0] * w[1],
-            a[1][0] * u + a[1][1] * v + b0[1] * w[0] + b1[1] * w[1],
-        );
-        Some(*x)
-    })
+/// One step of the recurrence, x[k+1] = A x[k] + B0 a[k] + B1 a[k+1], with x = (u, u') and
+/// `a` = A ([`Coefficients::a`], formed once per oscillator).
+#[inline(always)]
+fn step(a: &[[f64; 2]; 2], c: &Coefficients, (u, v): (f64, f64), ak: f64, ak1: f64) -> (f64, f64) {
+    (
+        a[0][0] * u + a[0][1] * v + c.b0[0] * ak + c.b1[0] * ak1,
+        a[1][0] * u + a[1][1] * v + c.b0[1] * ak + c.b1[1] * ak1,
+    )
 }
 
 /// Peaks of every oscillator of the grid for one record (exact method).
@@ -87,6 +86,15 @@ mod tests {
 
     fn exact(period_s: f64, damping: f64, dt_s: f64) -> Coefficients {
         coefficients::exact(Oscillator { period_s, damping }, dt_s)
+    }
+
+    /// The state (u, u') at samples 1 … n−1 from rest, by the reference's own step.
+    fn states(c: &Coefficients, accel_mps2: &[f64]) -> impl Iterator<Item = (f64, f64)> {
+        let a = c.a();
+        accel_mps2.windows(2).scan((0.0, 0.0), move |x, w| {
+            *x = step(&a, c, *x, w[0], w[1]);
+            Some(*x)
+        })
     }
 
     /// A step of constant acceleration a0 from rest (numerics.md): the peak displacement is
