@@ -11,6 +11,7 @@
 use std::path::{Path, PathBuf};
 
 use quakespec::grid::{NGA_WEST2_PERIODS_S, OscillatorGrid};
+use quakespec::output::{TripartiteCsv, WholeFile, image::write_image};
 use quakespec::plot::{self, Axes, PlotFormat, PlotOptions, RecordLabel};
 use quakespec::record::{Format, Record, RecordMeta};
 use quakespec::response::{Method, ResponseOptions, Substeps, reference};
@@ -58,17 +59,38 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let peaks = reference::record_peaks(&record, &grid, &opts);
     let points = spectra::from_peaks(&grid, &peaks);
 
+    // The docs keep these files side by side (not in a run folder's plots/): written
+    // here with the output layer's file kinds.
     let out = Path::new("docs");
-    let written = plot::write_record_plots(
-        out,
+    let unit = LengthUnit::Cm;
+    let plots = plot::record_plots(
         &RecordLabel::from(&record),
         &points,
         &PlotOptions {
             format: PlotFormat::Both,
             axes: Axes::Log,
-            length_unit: LengthUnit::Cm,
+            length_unit: unit,
         },
-    )?;
+    )?
+    .ok_or("no plots")?;
+    let mut written = Vec::new();
+    for (name, image) in [
+        ("tripartite", &plots.tripartite),
+        ("spectra", &plots.spectra),
+    ] {
+        written.extend(write_image(
+            image,
+            out.join(format!("elcentro.{name}.svg")),
+            out.join(format!("elcentro.{name}.png")),
+        )?);
+    }
+    let csv = out.join("elcentro.tripartite.csv");
+    TripartiteCsv {
+        points: &points,
+        unit,
+    }
+    .write(&csv)?;
+    written.push(csv);
     for p in written {
         println!("{}", p.display());
     }

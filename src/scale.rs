@@ -23,13 +23,10 @@
 //! extrapolated: a range outside the target's periods is refused.
 
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 use crate::design::{DesignError, DesignSpectrum};
-use crate::output::spectra_csv::{SpectraRow, SpectraTable, csv_field};
-use crate::output::{OutputError, atomic, fmt_f64};
-use crate::stats::{self, SuiteError};
+use crate::spectra::{SpectraRow, SpectraTable};
 use crate::units::G_MPS2;
 
 /// ASCE 7-16 §16.2.3.2: the suite mean may not fall below this fraction of the target.
@@ -50,10 +47,6 @@ pub enum ScaleError {
     Data(String),
     #[error(transparent)]
     Design(#[from] DesignError),
-    #[error(transparent)]
-    Suite(#[from] SuiteError),
-    #[error(transparent)]
-    Output(#[from] OutputError),
 }
 
 /// How the factors are chosen.
@@ -254,7 +247,7 @@ pub fn scale(
         }
         None => all,
     };
-    let by_record = stats::rows_by_record(table);
+    let by_record = table.rows_by_record();
     let mut records = Vec::new();
     let mut suite = Vec::new();
     for &d in &dampings {
@@ -390,45 +383,6 @@ pub fn scaled_table(table: &SpectraTable, scaling: &Scaling) -> SpectraTable {
     }
 }
 
-/// The header of `scale_factors.csv`.
-pub const SCALE_FACTORS_HEADER: &str = "record,damping,scale_factor,misfit_ln_rms";
-
-/// `scale_factors.csv` as text, ranked by misfit.
-pub fn scale_factors_csv(scaling: &Scaling) -> String {
-    let mut s = String::from(SCALE_FACTORS_HEADER);
-    s.push('\n');
-    for r in &scaling.records {
-        s.push_str(&format!(
-            "{},{},{},{}\n",
-            csv_field(&r.record),
-            fmt_f64(r.damping),
-            fmt_f64(r.scale_factor),
-            fmt_f64(r.misfit_ln_rms)
-        ));
-    }
-    s
-}
-
-/// Write `scale_factors.csv`, `scaled_suite.csv` (the statistics of the scaled suite, as
-/// `suite.csv`) and `scaled_suite.svg` into `out_dir`; returns the paths written.
-pub fn write_scaling(
-    table: &SpectraTable,
-    target: &DesignSpectrum,
-    scaling: &Scaling,
-    out_dir: &Path,
-) -> Result<Vec<PathBuf>, ScaleError> {
-    let factors = out_dir.join("scale_factors.csv");
-    atomic::write(&factors, scale_factors_csv(scaling).as_bytes())?;
-    let scaled = scaled_table(table, scaling);
-    let st = stats::suite_statistics(&scaled)?;
-    let csv = out_dir.join("scaled_suite.csv");
-    atomic::write(&csv, stats::suite_csv(&st).as_bytes())?;
-    let svg = out_dir.join("scaled_suite.svg");
-    let text = crate::design::plots::scaled_suite_svg(&scaled, &st, target, scaling)?;
-    atomic::write(&svg, text.as_bytes())?;
-    Ok(vec![factors, csv, svg])
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -438,7 +392,11 @@ mod tests {
 
     const PERIODS: [f64; 8] = [0.0, 0.1, 0.2, 0.5, 1.0, 2.0, 3.0, 5.0];
 
-    use crate::spectra::point_from_psa_g as pt;
+    use crate::spectra::SpectrumPoint;
+
+    fn pt(t: f64, d: f64, psa_g: f64) -> SpectrumPoint {
+        SpectrumPoint::from_psa_g(t, d, psa_g)
+    }
 
     fn target() -> DesignSpectrum {
         DesignSpectrum::tabulate(&Asce7::new(1.0, 0.6, 8.0).unwrap(), &PERIODS).unwrap()
@@ -494,8 +452,13 @@ mod tests {
         let tilted = &s.records[1];
         assert!((tilted.scale_factor - 1.0).abs() < 1e-14);
         assert!((tilted.misfit_ln_rms - 2f64.ln()).abs() < 1e-14);
-        let csv = scale_factors_csv(&s);
-        assert!(csv.starts_with("record,damping,scale_factor,misfit_ln_rms\nflat,0.05,"));
+        let mut csv = Vec::new();
+        crate::output::WholeFile::render(&crate::output::ScaleFactorsCsv(&s), &mut csv).unwrap();
+        let csv = String::from_utf8(csv).unwrap();
+        assert!(
+            csv.starts_with("record,damping,scale_factor,misfit_ln_rms\nflat,0.05,"),
+            "{csv}"
+        );
     }
 
     #[test]

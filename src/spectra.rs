@@ -1,4 +1,9 @@
-//! Spectra from peaks: SD, SV, SA and the pseudo-spectra PSV = ω·SD, PSA = ω²·SD.
+//! Spectra from peaks: SD, SV, SA and the pseudo-spectra PSV = ω·SD, PSA = ω²·SD; and
+//! [`table`], the spectra of many records as rows.
+
+pub mod table;
+
+pub use table::{SpectraRow, SpectraTable};
 
 use crate::grid::OscillatorGrid;
 use crate::response::{Peaks, coefficients::omega};
@@ -38,6 +43,24 @@ impl SpectrumPoint {
         }
     }
 
+    /// A point given by its PSA (g) alone, every other ordinate its pseudo value:
+    /// SD = PSA/ω², SV = PSV = ω·SD, SA = PSA (at T = 0, SA = PSA = PGA and the rest 0).
+    /// What a design spectrum or a synthetic test spectrum is.
+    pub fn from_psa_g(period_s: f64, damping: f64, psa_g: f64) -> Self {
+        let psa = psa_g * G_MPS2;
+        let w = if period_s > 0.0 { omega(period_s) } else { 0.0 };
+        let sd = if w > 0.0 { psa / (w * w) } else { 0.0 };
+        SpectrumPoint {
+            period_s,
+            damping,
+            sd_m: sd,
+            sv_mps: w * sd,
+            sa_mps2: psa,
+            psv_mps: w * sd,
+            psa_mps2: psa,
+        }
+    }
+
     pub fn sa_g(&self) -> f64 {
         self.sa_mps2 / G_MPS2
     }
@@ -47,22 +70,16 @@ impl SpectrumPoint {
     }
 }
 
-/// A point of an undamped-like spectrum with the given PSA (g): SD = PSA/ω², PSV = SV = ω·SD,
-/// SA = PSA. For tests of the stages after the integration (statistics, scaling, plots).
-#[cfg(test)]
-pub(crate) fn point_from_psa_g(period_s: f64, damping: f64, psa_g: f64) -> SpectrumPoint {
-    let w = if period_s > 0.0 { omega(period_s) } else { 0.0 };
-    let psa = psa_g * G_MPS2;
-    let sd = if w > 0.0 { psa / (w * w) } else { 0.0 };
-    SpectrumPoint {
-        period_s,
-        damping,
-        sd_m: sd,
-        sv_mps: w * sd,
-        sa_mps2: psa,
-        psv_mps: w * sd,
-        psa_mps2: psa,
+/// The damping ratios of `points`, in order of first appearance (the order curves, rows
+/// and statistics follow).
+pub fn dampings_in_order<'a>(points: impl IntoIterator<Item = &'a SpectrumPoint>) -> Vec<f64> {
+    let mut v: Vec<f64> = Vec::new();
+    for p in points {
+        if !v.contains(&p.damping) {
+            v.push(p.damping);
+        }
     }
+    v
 }
 
 /// A record's spectra in grid order (damping-major, period-minor).

@@ -1,5 +1,6 @@
 //! Suite statistics: what a set of records' spectra look like together, per damping ratio
-//! and period, and `suite.csv` / `suite.svg`.
+//! and period. Computed here and returned; `output::SuiteCsv` writes them and
+//! `plot::studies` draws them.
 //!
 //! Definitions (the ones users ask about, fixed here and tested below):
 //! - mean: arithmetic mean of the n values.
@@ -14,12 +15,9 @@
 //!   definition) those two fields are written empty; the other statistics are still given.
 
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
 
-use crate::design::DesignSpectrum;
-use crate::output::spectra_csv::SpectraTable;
-use crate::output::{OutputError, atomic, fmt_f64};
-use crate::spectra::SpectrumPoint;
+use crate::response::coefficients::omega;
+use crate::spectra::{SpectraTable, SpectrumPoint};
 use crate::units::{G_MPS2, LengthUnit};
 
 /// Statistics of one set of values.
@@ -114,6 +112,24 @@ impl Measure {
             Measure::Psa => p.psa_mps2 / G_MPS2,
         }
     }
+
+    /// The value from SD and SA alone, as [`crate::spectra::SpectrumPoint::from_peaks`]
+    /// builds PSV = ω·SD and PSA = ω²·SD (the same operations in the same order, so for
+    /// computed spectra this is the value `spectra.csv` prints, to the bit); at T = 0,
+    /// PSV = 0 and PSA = SA (PGA).
+    pub fn from_sd_sa(self, period_s: f64, sd_m: f64, sa_mps2: f64, unit: LengthUnit) -> f64 {
+        match self {
+            Measure::Sd => unit.from_m(sd_m),
+            Measure::Sa => sa_mps2 / G_MPS2,
+            Measure::Psv if period_s == 0.0 => 0.0,
+            Measure::Psv => unit.from_m(omega(period_s) * sd_m),
+            Measure::Psa if period_s == 0.0 => sa_mps2 / G_MPS2,
+            Measure::Psa => {
+                let w = omega(period_s);
+                w * w * sd_m / G_MPS2
+            }
+        }
+    }
 }
 
 /// One row of `suite.csv`.
@@ -141,9 +157,20 @@ impl SuiteStats {
             .filter(|r| r.damping == damping && r.measure == measure)
             .collect()
     }
+
+    /// The damping ratios, in row order.
+    pub fn dampings(&self) -> Vec<f64> {
+        let mut v: Vec<f64> = Vec::new();
+        for r in &self.rows {
+            if !v.contains(&r.damping) {
+                v.push(r.damping);
+            }
+        }
+        v
+    }
 }
 
-/// Why suite statistics could not be made or written.
+/// Why suite statistics could not be made.
 #[derive(Debug, thiserror::Error)]
 pub enum SuiteError {
     #[error("the spectra file has no rows: nothing to summarize")]
@@ -166,169 +193,353 @@ pub enum SuiteError {
         column: String,
         value: f64,
     },
-    #[error(transparent)]
-    Output(#[from] OutputError),
+    #[error(
+        "record '{record}', damping {damping}, period {period_s} s: {column} is {value}, but SD gives {expected} ({column} must be {relation}); these are not quakespec spectra, or were edited"
+    )]
+    Inconsistent {
+        record: String,
+        damping: f64,
+        period_s: f64,
+        column: String,
+        value: f64,
+        expected: f64,
+        relation: &'static str,
+    },
 }
 
-/// The row indices of each record, records in order of first appearance: one pass with a
-/// hash map, so suites of thousands of records stay linear in the rows.
-pub fn rows_by_record(table: &SpectraTable) -> Vec<(&str, Vec<usize>)> {
-    let mut at: HashMap<&str, usize> = HashMap::new();
-    let mut out: Vec<(&str, Vec<usize>)> = Vec::new();
-    for (i, r) in table.rows.iter().enumerate() {
-        let k = *at.entry(r.record.as_str()).or_insert_with(|| {
-            out.push((r.record.as_str(), Vec::new()));
-            out.len() - 1
-        });
-        out[k].1.push(i);
+/// Values a chunk of a [`Chunked`] store holds at the most (512 KB).
+const CHUNK_MAX: usize = 1 << 16;
+/// The first chunk's size; each next one doubles up to [`CHUNK_MAX`].
+const CHUNK_MIN: usize = 1 << 10;
+
+/// An append-only f64 store in chunks allocated at their final size, so it never holds
+/// more than one partly filled chunk (≤ 512 KB) beyond its values, and never copies them
+/// to grow (a `Vec` doubling would peak at three times the values).
+#[derive(Debug, Default)]
+struct Chunked {
+    chunks: Vec<Vec<f64>>,
+    len: usize,
+}
+
+impl Chunked {
+    fn push(&mut self, x: f64) {
+        match self.chunks.last_mut() {
+            Some(c) if c.len() < c.capacity() => c.push(x),
+            _ => {
+                let size = self
+                    .chunks
+                    .last()
+                    .map_or(CHUNK_MIN, |c| (2 * c.capacity()).min(CHUNK_MAX));
+                let mut c = Vec::with_capacity(size);
+                c.push(x);
+                self.chunks.push(c);
+            }
+        }
+        self.len += 1;
     }
-    out
+
+    /// The values at `first`, `first + stride`, ... in order.
+    fn strided(&self, first: usize, stride: usize) -> impl Iterator<Item = f64> + '_ {
+        let (mut chunk, mut base, mut i) = (0, 0, first);
+        std::iter::from_fn(move || {
+            if i >= self.len {
+                return None;
+            }
+            while i >= base + self.chunks[chunk].len() {
+                base += self.chunks[chunk].len();
+                chunk += 1;
+            }
+            let v = self.chunks[chunk][i - base];
+            i += stride;
+            Some(v)
+        })
+    }
+
+    fn heap_bytes(&self) -> usize {
+        self.chunks.iter().map(|c| c.capacity()).sum::<usize>() * 8
+            + self.chunks.capacity() * std::mem::size_of::<Vec<f64>>()
+    }
 }
 
-/// Statistics over the records of `table`, per damping, period and measure. A period that
-/// only some records have is summarized over those (its `count` says how many).
+/// The records that share one sequence of (damping, period) points: their SD and SA
+/// record after record, point after point.
+#[derive(Debug)]
+struct Grid {
+    /// Group index of each point.
+    groups: Vec<usize>,
+    /// Per record, per point: sd_m, sa_mps2.
+    values: Chunked,
+}
+
+/// Suite statistics accumulated a record at a time, as a run's batches finish, so a
+/// suite never needs its spectra file read back.
+///
+/// It keeps SD (m) and SA (m/s²) of every record at every (damping, period) as f64 and
+/// nothing else per value (no ids): PSV and PSA are SD times ω or ω² (a constant of the
+/// period), so [`finish`](Self::finish) derives them exactly as the spectra were built.
+/// Memory: 16 bytes per record per (damping, period), plus at most one partly filled
+/// chunk (≤ 512 KB) per distinct period grid, plus the grid's key tables (a constant of
+/// the grid); `finish` then holds one (damping, period)'s values at a time (two arrays of
+/// 8 bytes per record) to sort them. Records are not remembered by id: give each once
+/// (a record's points given twice in one call are refused; [`suite_statistics`] groups a
+/// table's rows by record first, so a record appearing twice in a file is refused).
+#[derive(Debug)]
+pub struct SuiteAccumulator {
+    length_unit: LengthUnit,
+    /// Damping ratios in order of first appearance.
+    dampings: Vec<f64>,
+    /// (damping, period) of each group.
+    keys: Vec<(f64, f64)>,
+    group_of: HashMap<(u64, u64), usize>,
+    grids: Vec<Grid>,
+    /// The record a group last had a point of (duplicate check), by group.
+    last_seen: Vec<usize>,
+    n_records: usize,
+    scratch: Vec<usize>,
+}
+
+impl SuiteAccumulator {
+    /// Statistics will be in `length_unit` (SD, PSV) and g (SA, PSA).
+    pub fn new(length_unit: LengthUnit) -> Self {
+        SuiteAccumulator {
+            length_unit,
+            dampings: Vec::new(),
+            keys: Vec::new(),
+            group_of: HashMap::new(),
+            grids: Vec::new(),
+            last_seen: Vec::new(),
+            n_records: 0,
+            scratch: Vec::new(),
+        }
+    }
+
+    /// How many records have been added.
+    pub fn n_records(&self) -> usize {
+        self.n_records
+    }
+
+    /// Add one record's spectra (any order, any periods and dampings). Refuses values that
+    /// are not finite and >= 0, and a (damping, period) given twice; on an error the
+    /// record is not added.
+    pub fn add_record(&mut self, id: &str, points: &[SpectrumPoint]) -> Result<(), SuiteError> {
+        let unit = self.length_unit;
+        let bad = |p: &SpectrumPoint, column: String, value: f64| SuiteError::BadValue {
+            record: id.to_string(),
+            damping: p.damping,
+            period_s: p.period_s,
+            column,
+            value,
+        };
+        let stamp = self.n_records + 1;
+        let mut groups = std::mem::take(&mut self.scratch);
+        groups.clear();
+        for p in points {
+            for (column, v) in [
+                ("damping".to_string(), p.damping),
+                ("period_s".to_string(), p.period_s),
+                (Measure::Sd.column(unit), unit.from_m(p.sd_m)),
+                (Measure::Sa.column(unit), p.sa_mps2 / G_MPS2),
+            ] {
+                if !(v.is_finite() && v >= 0.0) {
+                    self.forget(groups);
+                    return Err(bad(p, column, v));
+                }
+            }
+            let g = self.group(p.damping, p.period_s);
+            if self.last_seen[g] == stamp {
+                self.forget(groups);
+                return Err(SuiteError::Duplicate {
+                    record: id.to_string(),
+                    damping: p.damping,
+                    period_s: p.period_s,
+                });
+            }
+            self.last_seen[g] = stamp;
+            groups.push(g);
+        }
+        if points.is_empty() {
+            self.scratch = groups;
+            return Ok(());
+        }
+        // Records of one run share a grid: try the last grid used first.
+        let k = match self.grids.iter().rposition(|grid| grid.groups == groups) {
+            Some(k) => k,
+            None => {
+                self.grids.push(Grid {
+                    groups: groups.clone(),
+                    values: Chunked::default(),
+                });
+                self.grids.len() - 1
+            }
+        };
+        let values = &mut self.grids[k].values;
+        for p in points {
+            values.push(p.sd_m);
+            values.push(p.sa_mps2);
+        }
+        self.scratch = groups;
+        self.n_records = stamp;
+        Ok(())
+    }
+
+    /// Undo the duplicate-check marks of a record refused part way (the next record gets
+    /// the same mark).
+    fn forget(&mut self, groups: Vec<usize>) {
+        for &g in &groups {
+            self.last_seen[g] = 0;
+        }
+        self.scratch = groups;
+    }
+
+    fn group(&mut self, damping: f64, period_s: f64) -> usize {
+        let key = (damping.to_bits(), period_s.to_bits());
+        if let Some(&g) = self.group_of.get(&key) {
+            return g;
+        }
+        if !self.dampings.contains(&damping) {
+            self.dampings.push(damping);
+        }
+        self.keys.push((damping, period_s));
+        self.last_seen.push(0);
+        self.group_of.insert(key, self.keys.len() - 1);
+        self.keys.len() - 1
+    }
+
+    /// Bytes of heap the stored values take (for the memory bound; tests).
+    pub fn value_bytes(&self) -> usize {
+        self.grids.iter().map(|g| g.values.heap_bytes()).sum()
+    }
+
+    /// The statistics per damping (order of first appearance), period (ascending) and
+    /// measure. A period that only some records have is summarized over those (its
+    /// `count` says how many).
+    pub fn finish(self) -> Result<SuiteStats, SuiteError> {
+        if self.n_records == 0 {
+            return Err(SuiteError::Empty);
+        }
+        let unit = self.length_unit;
+        let mut order: Vec<usize> = (0..self.keys.len()).collect();
+        let di = |d: f64| self.dampings.iter().position(|&x| x == d);
+        order.sort_by(|&a, &b| {
+            let ((da, ta), (db, tb)) = (self.keys[a], self.keys[b]);
+            di(da).cmp(&di(db)).then(ta.total_cmp(&tb))
+        });
+        // Where each group sits in each grid's points.
+        let at: Vec<Vec<Option<usize>>> = self
+            .grids
+            .iter()
+            .map(|grid| {
+                let mut v = vec![None; self.keys.len()];
+                for (j, &g) in grid.groups.iter().enumerate() {
+                    v[g] = Some(j);
+                }
+                v
+            })
+            .collect();
+        let mut rows = Vec::with_capacity(order.len() * Measure::ALL.len());
+        let (mut sd, mut sa) = (Vec::new(), Vec::new());
+        for g in order {
+            let (damping, period_s) = self.keys[g];
+            sd.clear();
+            sa.clear();
+            for (grid, at) in self.grids.iter().zip(&at) {
+                if let Some(j) = at[g] {
+                    let stride = 2 * grid.groups.len();
+                    sd.extend(grid.values.strided(2 * j, stride));
+                    sa.extend(grid.values.strided(2 * j + 1, stride));
+                }
+            }
+            if sd.is_empty() {
+                continue;
+            }
+            for m in Measure::ALL {
+                let values: Vec<f64> = sd
+                    .iter()
+                    .zip(&sa)
+                    .map(|(&d, &a)| m.from_sd_sa(period_s, d, a, unit))
+                    .collect();
+                let summary = summarize(&values).expect("a group has at least one value");
+                rows.push(SuiteRow {
+                    damping,
+                    period_s,
+                    measure: m,
+                    summary,
+                });
+            }
+        }
+        Ok(SuiteStats {
+            length_unit: unit,
+            rows,
+        })
+    }
+}
+
+/// Statistics over the records of `table`, per damping, period and measure, on the same
+/// [`SuiteAccumulator`] a run feeds as it goes: the rows are grouped by record and each
+/// record added once. Every value must be finite and >= 0, and PSV and PSA must be SD
+/// times ω and ω² (as quakespec writes them: the statistics derive them from SD).
 pub fn suite_statistics(table: &SpectraTable) -> Result<SuiteStats, SuiteError> {
     if table.rows.is_empty() {
         return Err(SuiteError::Empty);
     }
     let unit = table.length_unit;
-    let dampings = table.dampings();
-    // Group rows by (damping, period) using the exact bit patterns: the values come from
-    // one grid, written to round-trip, so equal periods are bit-equal.
-    let mut groups: HashMap<(u64, u64), Vec<usize>> = HashMap::new();
-    for (i, r) in table.rows.iter().enumerate() {
+    for r in &table.rows {
+        let p = &r.point;
         for m in Measure::ALL {
-            let v = m.value(&r.point, unit);
+            let v = m.value(p, unit);
             if !(v.is_finite() && v >= 0.0) {
                 return Err(SuiteError::BadValue {
                     record: r.record.clone(),
-                    damping: r.point.damping,
-                    period_s: r.point.period_s,
+                    damping: p.damping,
+                    period_s: p.period_s,
                     column: m.column(unit),
                     value: v,
                 });
             }
         }
-        groups
-            .entry((r.point.damping.to_bits(), r.point.period_s.to_bits()))
-            .or_default()
-            .push(i);
-    }
-    let mut keys: Vec<(usize, f64)> = groups
-        .keys()
-        .map(|&(d, t)| {
-            let d = f64::from_bits(d);
-            let di = dampings.iter().position(|&x| x == d).unwrap_or(0);
-            (di, f64::from_bits(t))
-        })
-        .collect();
-    keys.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    let mut rows = Vec::with_capacity(keys.len() * Measure::ALL.len());
-    for (di, period_s) in keys {
-        let damping = dampings[di];
-        let idx = &groups[&(damping.to_bits(), period_s.to_bits())];
-        let mut seen: Vec<&str> = idx.iter().map(|&i| table.rows[i].record.as_str()).collect();
-        seen.sort_unstable();
-        if let Some(w) = seen.windows(2).find(|w| w[0] == w[1]) {
-            return Err(SuiteError::Duplicate {
-                record: w[0].to_string(),
-                damping,
-                period_s,
-            });
-        }
-        for m in Measure::ALL {
-            let values: Vec<f64> = idx
-                .iter()
-                .map(|&i| m.value(&table.rows[i].point, unit))
-                .collect();
-            let summary = summarize(&values).expect("a group has at least one row");
-            rows.push(SuiteRow {
-                damping,
-                period_s,
-                measure: m,
-                summary,
-            });
+        for (m, relation) in [(Measure::Psv, "ω·SD"), (Measure::Psa, "ω²·SD")] {
+            let (v, want) = (
+                m.value(p, unit),
+                m.from_sd_sa(p.period_s, p.sd_m, p.sa_mps2, unit),
+            );
+            // Unit conversions on the way to the file and back cost a few ulps at most.
+            if (v - want).abs() > 1e-9 * v.abs().max(want.abs()) {
+                return Err(SuiteError::Inconsistent {
+                    record: r.record.clone(),
+                    damping: p.damping,
+                    period_s: p.period_s,
+                    column: m.column(unit),
+                    value: v,
+                    expected: want,
+                    relation: if p.period_s == 0.0 {
+                        "0 and SA at T = 0"
+                    } else {
+                        relation
+                    },
+                });
+            }
         }
     }
-    Ok(SuiteStats {
-        length_unit: unit,
-        rows,
-    })
-}
-
-/// The `suite.csv` header.
-pub const SUITE_CSV_HEADER: &str =
-    "damping,period_s,measure,count,mean,geomean,sigma_ln,min,p16,p50,p84,max";
-
-/// `suite.csv` as text: tidy, one row per damping, period and measure; empty fields where
-/// a statistic is undefined (see the module notes).
-pub fn suite_csv(stats: &SuiteStats) -> String {
-    let opt = |x: Option<f64>| x.map(fmt_f64).unwrap_or_default();
-    let mut s = String::from(SUITE_CSV_HEADER);
-    s.push('\n');
-    for r in &stats.rows {
-        let q = &r.summary;
-        let fields = [
-            fmt_f64(r.damping),
-            fmt_f64(r.period_s),
-            r.measure.column(stats.length_unit),
-            q.count.to_string(),
-            fmt_f64(q.mean),
-            opt(q.geomean),
-            opt(q.sigma_ln),
-            fmt_f64(q.min),
-            fmt_f64(q.p16),
-            fmt_f64(q.p50),
-            fmt_f64(q.p84),
-            fmt_f64(q.max),
-        ];
-        s.push_str(&fields.join(","));
-        s.push('\n');
+    let mut acc = SuiteAccumulator::new(unit);
+    for (id, idx) in table.rows_by_record() {
+        let points: Vec<SpectrumPoint> = idx.iter().map(|&i| table.rows[i].point).collect();
+        acc.add_record(id, &points)?;
     }
-    s
-}
-
-/// The damping ratio a suite plot shows: the one closest to 5 % (what design spectra are
-/// stated for), the first such in file order.
-pub fn plot_damping(dampings: &[f64]) -> Option<f64> {
-    dampings
-        .iter()
-        .copied()
-        .min_by(|a, b| (a - 0.05).abs().total_cmp(&(b - 0.05).abs()))
-}
-
-/// Write `suite.csv` and `suite.svg` (PSA of each record, the geometric mean and its
-/// ±1 σ_ln band, and `target` when given) into `out_dir`; returns the paths written.
-/// Every file goes through [`atomic::write`].
-pub fn write_suite(
-    table: &SpectraTable,
-    out_dir: &Path,
-    target: Option<&DesignSpectrum>,
-) -> Result<Vec<PathBuf>, SuiteError> {
-    write_suite_named(table, out_dir, "suite", "Suite", target)
-}
-
-/// [`write_suite`] with a file stem and a plot title (`scale` writes `scaled_suite.*`).
-pub fn write_suite_named(
-    table: &SpectraTable,
-    out_dir: &Path,
-    stem: &str,
-    title: &str,
-    target: Option<&DesignSpectrum>,
-) -> Result<Vec<PathBuf>, SuiteError> {
-    let stats = suite_statistics(table)?;
-    let csv_path = out_dir.join(format!("{stem}.csv"));
-    atomic::write(&csv_path, suite_csv(&stats).as_bytes())?;
-    let svg_path = out_dir.join(format!("{stem}.svg"));
-    let svg = crate::design::plots::suite_svg(table, &stats, title, target)?;
-    atomic::write(&svg_path, svg.as_bytes())?;
-    Ok(vec![csv_path, svg_path])
+    let mut stats = acc.finish()?;
+    // Damping in the file's order of first appearance (records first seen later may
+    // bring a damping earlier rows had); the sort is stable, so periods and measures
+    // keep their order.
+    let dampings = table.dampings();
+    stats
+        .rows
+        .sort_by_key(|r| dampings.iter().position(|&d| d == r.damping));
+    Ok(stats)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::spectra_csv::SpectraRow;
+    use crate::spectra::SpectraRow;
 
     fn close(a: f64, b: f64, tol: f64) -> bool {
         (a - b).abs() <= tol * b.abs().max(1.0)
@@ -379,7 +590,9 @@ mod tests {
         assert!(summarize(&[]).is_none());
     }
 
-    use crate::spectra::point_from_psa_g as point;
+    fn point(t: f64, d: f64, psa_g: f64) -> SpectrumPoint {
+        SpectrumPoint::from_psa_g(t, d, psa_g)
+    }
 
     fn table(records: &[(&str, Vec<SpectrumPoint>)]) -> SpectraTable {
         SpectraTable {
@@ -426,11 +639,8 @@ mod tests {
         let sd0 = s.series(0.05, Measure::Sd)[0];
         assert_eq!(sd0.period_s, 0.0);
         assert_eq!(sd0.summary.geomean, None);
-        let csv = suite_csv(&s);
-        let mut lines = csv.lines();
-        assert_eq!(lines.next(), Some(SUITE_CSV_HEADER));
-        assert_eq!(lines.next().unwrap(), "0.05,0,sd_cm,3,0,,,0,0,0,0,0");
-        assert!(csv.contains(",psa_g,3,"));
+        assert_eq!(sd0.summary.count, 3);
+        assert_eq!(sd0.summary.mean, 0.0);
     }
 
     #[test]
@@ -451,10 +661,184 @@ mod tests {
         ));
     }
 
+    /// A synthetic record: a decaying sine sweep, different per `k`.
+    fn record(k: usize) -> crate::record::Record {
+        let dt_s = 0.01;
+        let accel_mps2 = (0..1500)
+            .map(|i| {
+                let t = i as f64 * dt_s;
+                let f = 0.5 + 0.3 * k as f64 + 2.0 * t / 15.0;
+                (1.0 + k as f64) * (-0.2 * t).exp() * (2.0 * std::f64::consts::PI * f * t).sin()
+            })
+            .collect();
+        crate::record::Record {
+            id: format!("r{k}"),
+            source: format!("r{k}.csv").into(),
+            format: crate::record::Format::Text2,
+            component: None,
+            dt_s,
+            accel_mps2,
+            meta: crate::record::RecordMeta::default(),
+        }
+    }
+
+    /// Computed spectra fed to the accumulator as a run does, against `suite` on the
+    /// spectra.csv written from them and read back: equal to 1e-12 (relative), in metres
+    /// and in inches. In metres the file round-trips SD exactly, so PSV and PSA are
+    /// rebuilt from the same bits and only SA, PSA (g → m/s² → g on reading) can move, by
+    /// an ulp; 1e-12 leaves room for that and nothing else.
     #[test]
-    fn plot_damping_prefers_five_percent() {
-        assert_eq!(plot_damping(&[0.02, 0.05, 0.1]), Some(0.05));
-        assert_eq!(plot_damping(&[0.02, 0.1]), Some(0.02));
-        assert_eq!(plot_damping(&[]), None);
+    fn accumulator_on_computed_spectra_equals_suite_on_the_written_file() {
+        use crate::grid::OscillatorGrid;
+        use crate::response::{Method, ResponseOptions, Substeps, reference};
+        let grid =
+            OscillatorGrid::new(vec![0.0, 0.05, 0.1, 0.3, 1.0, 3.0], vec![0.02, 0.05]).unwrap();
+        let opts = ResponseOptions {
+            method: Method::Exact,
+            tail_s: 0.0,
+            substeps: Substeps::Auto,
+        };
+        let records: Vec<_> = (0..7).map(record).collect();
+        let spectra: Vec<Vec<SpectrumPoint>> = records
+            .iter()
+            .map(|r| crate::spectra::from_peaks(&grid, &reference::record_peaks(r, &grid, &opts)))
+            .collect();
+        for unit in [LengthUnit::M, LengthUnit::In] {
+            let mut acc = SuiteAccumulator::new(unit);
+            for (r, pts) in records.iter().zip(&spectra) {
+                acc.add_record(&r.id, pts).unwrap();
+            }
+            let direct = acc.finish().unwrap();
+            let dir = tempfile::tempdir().unwrap();
+            let path = dir.path().join("spectra.csv");
+            let mut w = crate::output::SpectraCsvWriter::create(&path, unit).unwrap();
+            for (r, pts) in records.iter().zip(&spectra) {
+                w.write_record(&r.id, pts).unwrap();
+            }
+            w.finish().unwrap();
+            let table = crate::output::spectra_csv::read(&path).unwrap();
+            let via_file = suite_statistics(&table).unwrap();
+            assert_eq!(direct.rows.len(), 2 * 6 * 4);
+            assert_eq!(direct.rows.len(), via_file.rows.len());
+            let near = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
+            for (a, b) in direct.rows.iter().zip(&via_file.rows) {
+                assert_eq!(
+                    (a.damping, a.period_s, a.measure),
+                    (b.damping, b.period_s, b.measure)
+                );
+                let (x, y) = (&a.summary, &b.summary);
+                assert_eq!(x.count, 7);
+                assert_eq!(x.count, y.count);
+                for (u, v) in [
+                    (x.mean, y.mean),
+                    (x.min, y.min),
+                    (x.p16, y.p16),
+                    (x.p50, y.p50),
+                    (x.p84, y.p84),
+                    (x.max, y.max),
+                ] {
+                    assert!(near(u, v), "{unit} {a:?}: {u} vs {v}");
+                }
+                assert_eq!(x.geomean.is_some(), y.geomean.is_some());
+                if let (Some(u), Some(v)) = (x.geomean, y.geomean) {
+                    assert!(near(u, v), "{a:?}");
+                }
+                if let (Some(u), Some(v)) = (x.sigma_ln, y.sigma_ln) {
+                    // σ_ln is a difference of logs: absolute, not relative, rounding.
+                    assert!((u - v).abs() <= 1e-12, "{a:?}: {u} vs {v}");
+                }
+            }
+            // PSA at 1 s, 5 %: the mean of the records' own PSA, in g.
+            let psa = direct
+                .series(0.05, Measure::Psa)
+                .into_iter()
+                .find(|r| r.period_s == 1.0)
+                .unwrap()
+                .summary;
+            let k = grid
+                .oscillators()
+                .position(|o| o.period_s == 1.0 && o.damping == 0.05)
+                .unwrap();
+            let mean = spectra.iter().map(|s| s[k].psa_mps2 / G_MPS2).sum::<f64>() / 7.0;
+            assert!(near(psa.mean, mean), "{} vs {mean}", psa.mean);
+        }
+    }
+
+    #[test]
+    fn records_on_other_grids_and_memory_bound() {
+        // 3000 records of 40 points, one of them on a grid without T = 2 s: counts say so,
+        // and the values take 16 bytes a point plus less than one chunk per grid.
+        let mut acc = SuiteAccumulator::new(LengthUnit::M);
+        let periods: Vec<f64> = (1..=40).map(|i| i as f64 * 0.05).collect();
+        for k in 0..3000 {
+            let pts: Vec<SpectrumPoint> = periods
+                .iter()
+                .filter(|&&t| k != 7 || t != 2.0)
+                .map(|&t| point(t, 0.05, 0.1 + k as f64 * 1e-4))
+                .collect();
+            acc.add_record(&format!("r{k}"), &pts).unwrap();
+        }
+        let values = 3000 * 40 * 2 - 2;
+        let bound = values * 8 + 2 * (CHUNK_MAX * 8 + 1024);
+        assert!(
+            acc.value_bytes() <= bound,
+            "{} > {bound}",
+            acc.value_bytes()
+        );
+        assert!(acc.value_bytes() >= values * 8);
+        let s = acc.finish().unwrap();
+        let count_at = |t: f64| {
+            s.series(0.05, Measure::Sa)
+                .into_iter()
+                .find(|r| r.period_s == t)
+                .unwrap()
+                .summary
+                .count
+        };
+        assert_eq!(count_at(2.0), 2999);
+        assert_eq!(count_at(1.0), 3000);
+        // SA of record k is 0.1 + k·1e-4 g: the mean over k = 0..2999 is 0.1 + 0.14995.
+        let sa1 = s
+            .series(0.05, Measure::Sa)
+            .into_iter()
+            .find(|r| r.period_s == 1.0)
+            .unwrap()
+            .summary;
+        assert!(close(sa1.mean, 0.1 + 1499.5e-4, 1e-13), "{}", sa1.mean);
+        assert!(close(sa1.max, 0.1 + 2999e-4, 1e-15));
+    }
+
+    #[test]
+    fn a_refused_record_leaves_no_trace() {
+        let mut acc = SuiteAccumulator::new(LengthUnit::M);
+        let a = point(1.0, 0.05, 0.3);
+        let b = point(2.0, 0.05, 0.3);
+        let e = acc.add_record("twice", &[a, b, a]).unwrap_err().to_string();
+        assert!(e.contains("'twice'") && e.contains("two rows"), "{e}");
+        // The next record may have the same points: the marks of the refused one are gone.
+        acc.add_record("ok", &[a, b]).unwrap();
+        let mut nan = b;
+        nan.sd_m = f64::NAN;
+        let e = acc.add_record("nan", &[a, nan]).unwrap_err().to_string();
+        assert!(e.contains("sd_m") && e.contains("'nan'"), "{e}");
+        let s = acc.finish().unwrap();
+        assert!(s.rows.iter().all(|r| r.summary.count == 1));
+        assert!(matches!(
+            SuiteAccumulator::new(LengthUnit::M).finish(),
+            Err(SuiteError::Empty)
+        ));
+    }
+
+    #[test]
+    fn pseudo_spectra_that_do_not_follow_sd_are_refused() {
+        let mut p = point(1.0, 0.05, 0.3);
+        p.psa_mps2 *= 1.01;
+        let e = suite_statistics(&table(&[("edited", vec![p])]))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("psa_g") && e.contains("'edited'") && e.contains("ω²·SD"),
+            "{e}"
+        );
     }
 }

@@ -66,17 +66,17 @@ fn compute_all_sample_records_writes_every_output() {
         (f[8].parse::<f64>().unwrap() - 0.3093).abs() < 5e-4,
         "{elc}"
     );
-    let per = lines(&out.path().join("CE58667_2.csv"));
+    let per = lines(&out.path().join("records/CE58667_2.csv"));
     assert_eq!(per[0], "damping,period_s,sd_m,sv_mps,sa_g,psv_mps,psa_g");
     assert_eq!(per.len(), 1 + 2 * 111);
     // Default --plots svg: the tripartite and PSA plots and the tripartite coordinates.
     for ext in ["tripartite.svg", "spectra.svg", "tripartite.csv"] {
         assert!(
-            out.path().join(format!("CE58667_2.{ext}")).is_file(),
+            out.path().join(format!("plots/CE58667_2.{ext}")).is_file(),
             "{ext}"
         );
     }
-    let tri = lines(&out.path().join("CE58667_2.tripartite.csv"));
+    let tri = lines(&out.path().join("plots/CE58667_2.tripartite.csv"));
     assert_eq!(tri[0], "period_s,frequency_hz,damping,psv_mps,sd_m,psa_g");
     // --suite: statistics over the 22 records.
     let suite = lines(&out.path().join("suite.csv"));

@@ -1,13 +1,13 @@
 //! The design-study commands end to end: `design`, `suite` and `scale` on a spectra.csv
-//! written with `SpectraWriter` from synthetic points (no `compute` involved).
+//! written with `SpectraCsvWriter` from synthetic points (no `compute` involved).
 
 use std::path::Path;
 
 use assert_cmd::Command;
 use predicates::prelude::*;
-use quakespec::output::spectra_csv::SpectraWriter;
+use quakespec::output::SpectraCsvWriter;
 use quakespec::spectra::SpectrumPoint;
-use quakespec::units::{G_MPS2, LengthUnit};
+use quakespec::units::LengthUnit;
 
 fn qs() -> Command {
     Command::cargo_bin("quakespec").unwrap()
@@ -31,29 +31,14 @@ fn asce7_psa_g(t: f64) -> f64 {
 }
 
 fn point(period_s: f64, psa_g: f64) -> SpectrumPoint {
-    let psa = psa_g * G_MPS2;
-    let (sd, psv) = if period_s > 0.0 {
-        let w = 2.0 * std::f64::consts::PI / period_s;
-        (psa / (w * w), psa / w)
-    } else {
-        (0.0, 0.0)
-    };
-    SpectrumPoint {
-        period_s,
-        damping: 0.05,
-        sd_m: sd,
-        sv_mps: psv,
-        sa_mps2: psa,
-        psv_mps: psv,
-        psa_mps2: psa,
-    }
+    SpectrumPoint::from_psa_g(period_s, 0.05, psa_g)
 }
 
 /// Records at a constant fraction of the target: "half" (0.5), "double" (2.0) and
 /// "wobbly" (0.8 or 1.25 alternating, so its least-squares misfit is ln 1.25 > 0).
 fn write_spectra(dir: &Path) -> std::path::PathBuf {
     let p = dir.join("spectra.csv");
-    let mut w = SpectraWriter::create(&p, LengthUnit::Cm).unwrap();
+    let mut w = SpectraCsvWriter::create(&p, LengthUnit::Cm).unwrap();
     for (id, shape) in [("wobbly", None), ("half", Some(0.5)), ("double", Some(2.0))] {
         let pts: Vec<SpectrumPoint> = PERIODS
             .iter()

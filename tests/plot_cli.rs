@@ -6,9 +6,9 @@ use std::path::Path;
 
 use assert_cmd::Command;
 use predicates::prelude::*;
-use quakespec::output::spectra_csv::SpectraWriter;
+use quakespec::output::SpectraCsvWriter;
 use quakespec::spectra::SpectrumPoint;
-use quakespec::units::LengthUnit;
+use quakespec::units::{G_MPS2, LengthUnit};
 
 fn points(scale: f64) -> Vec<SpectrumPoint> {
     [0.02, 0.05]
@@ -17,16 +17,8 @@ fn points(scale: f64) -> Vec<SpectrumPoint> {
             (0..=40).map(move |i| {
                 let period_s = 0.02 * 10f64.powf(i as f64 * 2.7 / 40.0);
                 let psv_mps = scale * (0.05 / damping) * period_s / (0.3 + period_s * period_s);
-                let w = 2.0 * PI / period_s;
-                SpectrumPoint {
-                    period_s,
-                    damping,
-                    sd_m: psv_mps / w,
-                    sv_mps: psv_mps,
-                    sa_mps2: psv_mps * w,
-                    psv_mps,
-                    psa_mps2: psv_mps * w,
-                }
+                let psa_g = psv_mps * 2.0 * PI / period_s / G_MPS2;
+                SpectrumPoint::from_psa_g(period_s, damping, psa_g)
             })
         })
         .collect()
@@ -34,7 +26,7 @@ fn points(scale: f64) -> Vec<SpectrumPoint> {
 
 fn write_spectra(dir: &Path) -> std::path::PathBuf {
     let csv = dir.join("spectra.csv");
-    let mut w = SpectraWriter::create(&csv, LengthUnit::In).unwrap();
+    let mut w = SpectraCsvWriter::create(&csv, LengthUnit::In).unwrap();
     w.write_record("RSN1_H1", &points(1.0)).unwrap();
     w.write_record("RSN1_H2", &points(0.7)).unwrap();
     w.write_record("other", &points(0.2)).unwrap();

@@ -4,7 +4,7 @@
 
 use std::f64::consts::PI;
 
-use quakespec::output::spectra_csv::{self, SpectraWriter};
+use quakespec::output::{RecordPlotFiles, RunLayout, SpectraCsvWriter, TripartiteCsv, spectra_csv};
 use quakespec::plot::chart::{Chart, fmt_decade, palette};
 use quakespec::plot::tripartite::{DiagonalKind, Tripartite, psv_on_psa_line, psv_on_sd_line};
 use quakespec::plot::{
@@ -32,16 +32,8 @@ fn synthetic_points(scale: f64) -> Vec<SpectrumPoint> {
         for i in 0..=60 {
             let period_s = 0.01 * 10f64.powf(i as f64 * 3.3 / 60.0);
             let psv_mps = amp * 2.0 * period_s / (1.0 + period_s * period_s);
-            let w = 2.0 * PI / period_s;
-            pts.push(SpectrumPoint {
-                period_s,
-                damping,
-                sd_m: psv_mps / w,
-                sv_mps: psv_mps,
-                sa_mps2: psv_mps * w,
-                psv_mps,
-                psa_mps2: psv_mps * w,
-            });
+            let psa_g = psv_mps * 2.0 * PI / period_s / G_MPS2;
+            pts.push(SpectrumPoint::from_psa_g(period_s, damping, psa_g));
         }
     }
     pts
@@ -305,12 +297,13 @@ fn spectra_file_plot_reproduces_the_record_plot_curves() {
     let csv = dir.path().join("spectra.csv");
     let unit = LengthUnit::Cm;
     let (a, b) = (synthetic_points(1.0), synthetic_points(0.5));
-    let mut w = SpectraWriter::create(&csv, unit).unwrap();
+    let mut w = SpectraCsvWriter::create(&csv, unit).unwrap();
     w.write_record("a", &a).unwrap();
     w.write_record("b", &b).unwrap();
     w.finish().unwrap();
     let table = spectra_csv::read(&csv).unwrap();
-    let back = table.record("a");
+    let by_record = table.points_by_record();
+    let (back, back_b) = (&by_record[0].1, &by_record[1].1);
     let opts = PlotOptions {
         format: PlotFormat::Svg,
         axes: Axes::Log,
@@ -323,7 +316,7 @@ fn spectra_file_plot_reproduces_the_record_plot_curves() {
     ] {
         let overlay = plot::overlay_chart(
             "from file",
-            &[("a", &back)],
+            &[("a", back)],
             kind,
             Axes::Log,
             table.length_unit,
@@ -354,7 +347,7 @@ fn spectra_file_plot_reproduces_the_record_plot_curves() {
     // Two records overlaid: a curve per record and damping, both ids in the legend.
     let both = plot::overlay_chart(
         "x",
-        &[("a", &table.record("a")), ("b", &table.record("b"))],
+        &[("a", back), ("b", back_b)],
         PlotKind::Sd,
         Axes::Log,
         unit,
@@ -364,8 +357,9 @@ fn spectra_file_plot_reproduces_the_record_plot_curves() {
 }
 
 #[test]
-fn write_record_plots_writes_the_files_format_asks_for() {
+fn record_plots_are_rendered_as_format_asks_and_written_where_the_layout_says() {
     let dir = tempfile::tempdir().unwrap();
+    let layout = RunLayout::new(dir.path());
     let pts = synthetic_points(1.0);
     let mut opts = PlotOptions {
         format: PlotFormat::None,
@@ -376,36 +370,55 @@ fn write_record_plots_writes_the_files_format_asks_for() {
         id: "rec1".into(),
         ..RecordLabel::default()
     };
-    assert!(
-        plot::write_record_plots(dir.path(), &lab, &pts, &opts)
-            .unwrap()
-            .is_empty()
-    );
-    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    assert!(plot::record_plots(&lab, &pts, &opts).unwrap().is_none());
 
-    opts.format = PlotFormat::Svg;
-    let names = |v: Vec<std::path::PathBuf>| -> Vec<String> {
-        v.iter()
-            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+    let tripartite = TripartiteCsv {
+        points: &pts,
+        unit: LengthUnit::Mm,
+    };
+    let write = |opts: &PlotOptions| -> Vec<String> {
+        let plots = plot::record_plots(&lab, &pts, opts).unwrap().unwrap();
+        let written = RecordPlotFiles {
+            plots: &plots,
+            tripartite,
+        }
+        .write(&layout, &lab.id)
+        .unwrap();
+        written
+            .iter()
+            .map(|p| {
+                assert!(p.exists(), "{}", p.display());
+                p.strip_prefix(dir.path())
+                    .unwrap()
+                    .to_string_lossy()
+                    .into_owned()
+            })
             .collect()
     };
-    let svg = plot::write_record_plots(dir.path(), &lab, &pts, &opts).unwrap();
+    opts.format = PlotFormat::Svg;
     assert_eq!(
-        names(svg),
+        write(&opts),
         [
-            "rec1.tripartite.svg",
-            "rec1.spectra.svg",
-            "rec1.tripartite.csv"
+            "plots/rec1.tripartite.svg",
+            "plots/rec1.spectra.svg",
+            "plots/rec1.tripartite.csv"
+        ]
+    );
+    opts.format = PlotFormat::Png;
+    assert_eq!(
+        write(&opts),
+        [
+            "plots/rec1.tripartite.png",
+            "plots/rec1.spectra.png",
+            "plots/rec1.tripartite.csv"
         ]
     );
     opts.format = PlotFormat::Both;
-    let both = plot::write_record_plots(dir.path(), &lab, &pts, &opts).unwrap();
-    assert_eq!(both.len(), 5);
-    for p in &both {
-        assert!(p.exists(), "{}", p.display());
-    }
+    assert_eq!(write(&opts).len(), 5);
+    let png = std::fs::read(dir.path().join("plots/rec1.spectra.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
 
-    let text = std::fs::read_to_string(dir.path().join("rec1.tripartite.csv")).unwrap();
+    let text = std::fs::read_to_string(dir.path().join("plots/rec1.tripartite.csv")).unwrap();
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),

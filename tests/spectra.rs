@@ -3,7 +3,7 @@
 mod common;
 
 use quakespec::grid::{NGA_WEST2_PERIODS_S, OscillatorGrid};
-use quakespec::output::records_csv::ground_peaks;
+use quakespec::record::ground::ground_peaks;
 use quakespec::response::{self, Backend, Method, ResponseOptions, cpu::CpuBackend};
 use quakespec::spectra;
 

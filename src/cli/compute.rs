@@ -2,7 +2,8 @@
 //!
 //! Steps: collect the input files -> read them in batches on a reader thread (parsing the
 //! next batch while the backend integrates this one) -> integrate the batch -> spectra ->
-//! write `spectra.csv`, `<record>.csv`, `records.csv` (and plots) -> one summary line.
+//! write `spectra.csv`, `records/<stem>.csv`, `records.csv` (and plots under `plots/`)
+//! -> one summary line.
 
 use std::collections::HashMap;
 use std::io::IsTerminal;
@@ -12,14 +13,18 @@ use std::time::Instant;
 
 use anyhow::Context;
 use quakespec::grid::{self, OscillatorGrid};
-use quakespec::output::{records_csv::RecordsWriter, spectra_csv};
-use quakespec::plot::{self, Axes, PlotFormat, PlotOptions, RecordLabel};
+use quakespec::output::{
+    RecordCsv, RecordFile, RecordPlotFiles, RecordsCsvWriter, RunLayout, SpectraCsvWriter,
+    SpectrumRows, SuiteCsv, SvgFile, TripartiteCsv, WholeFile,
+};
+use quakespec::plot::{self, Axes, PlotFormat, PlotOptions, RecordLabel, SuiteCurves};
 use quakespec::record::{self, FileOutcome, Format, ReadOptions, Record};
 use quakespec::response::gpu::{self, GpuBackend, Precision};
 use quakespec::response::{
     self, Backend, Method, ResponseError, ResponseOptions, Substeps, cpu::CpuBackend,
 };
 use quakespec::spectra;
+use quakespec::stats::SuiteAccumulator;
 use quakespec::units::{AccelUnit, LengthUnit};
 use rayon::prelude::*;
 
@@ -125,9 +130,12 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
     let progress = progress_bar(files.len() as u64);
     let batches = spawn_reader(files, read_opts, args.batch.max(1));
 
-    let mut spectra_out =
-        spectra_csv::SpectraWriter::create(&args.out.join("spectra.csv"), args.length_unit)?;
-    let mut records_out = RecordsWriter::create(&args.out.join("records.csv"), args.length_unit)?;
+    let layout = RunLayout::new(&args.out);
+    let mut spectra_out = SpectraCsvWriter::create(&layout.spectra_csv(), args.length_unit)?;
+    let mut records_out = RecordsCsvWriter::create(&layout.records_csv(), args.length_unit)?;
+    let mut suite = args
+        .suite
+        .then(|| (SuiteAccumulator::new(args.length_unit), SuiteCurves::new()));
     let mut seen_ids = HashMap::new();
     let (mut done, mut failed, mut steps) = (0_usize, 0_usize, 0_u64);
     for batch in batches {
@@ -163,7 +171,8 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
         // Spectra, per-record files and plots are independent per record and cost more than
         // the integration on a GPU: build them in parallel, then append the tidy files in
         // record order.
-        let written: Vec<(&Record, Result<String, ResponseError>)> = records
+        type Done = (SpectrumRows, Option<Vec<spectra::SpectrumPoint>>);
+        let written: Vec<(&Record, Result<Done, ResponseError>)> = records
             .par_iter()
             .zip(results)
             .map(|(r, res)| -> anyhow::Result<_> {
@@ -171,20 +180,31 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
                     return Ok((r, Err(res.unwrap_err())));
                 };
                 let points = spectra::from_peaks(&grid, &peaks);
-                let rows = spectra_csv::value_rows(&points, args.length_unit);
-                spectra_csv::write_record_file_rows(
-                    &args.out.join(format!("{}.csv", r.id)),
-                    &rows,
-                    args.length_unit,
-                )?;
-                plot::write_record_plots(&args.out, &RecordLabel::from(r), &points, &plot_opts)?;
-                Ok((r, Ok(rows)))
+                let rows = SpectrumRows::new(&points, args.length_unit);
+                RecordCsv(&rows).write(&layout.record_file(&r.id, RecordFile::SpectraCsv))?;
+                if let Some(plots) = plot::record_plots(&RecordLabel::from(r), &points, &plot_opts)?
+                {
+                    let tripartite = TripartiteCsv {
+                        points: &points,
+                        unit: args.length_unit,
+                    };
+                    RecordPlotFiles {
+                        plots: &plots,
+                        tripartite,
+                    }
+                    .write(&layout, &r.id)?;
+                }
+                Ok((r, Ok((rows, args.suite.then_some(points)))))
             })
             .collect::<anyhow::Result<_>>()?;
         for (r, res) in written {
             match res {
-                Ok(rows) => {
-                    spectra_out.write_value_rows(&r.id, &rows)?;
+                Ok((rows, points)) => {
+                    spectra_out.write_rows(&r.id, &rows)?;
+                    if let (Some((acc, curves)), Some(points)) = (&mut suite, points) {
+                        acc.add_record(&r.id, &points)?;
+                        curves.add_record(&points);
+                    }
                     records_out.write_record(r)?;
                     steps +=
                         response::oscillator_steps(std::slice::from_ref(r), &grid, opts.tail_s);
@@ -203,9 +223,12 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
     spectra_out.finish()?;
     records_out.finish()?;
     progress.finish_and_clear();
-    if args.suite && done > 0 {
-        let table = spectra_csv::read(&args.out.join("spectra.csv"))?;
-        quakespec::stats::write_suite(&table, &args.out, None)?;
+    if let Some((acc, curves)) = suite
+        && done > 0
+    {
+        let stats = acc.finish()?;
+        SuiteCsv(&stats).write(&layout.suite_csv())?;
+        SvgFile(&plot::suite_svg(&curves, &stats, "Suite", None)).write(&layout.suite_svg())?;
     }
     let secs = started.elapsed().as_secs_f64();
     eprintln!(

@@ -9,6 +9,8 @@ use quakespec::design::eurocode8::{self, Eurocode8, GroundType, SpectrumType};
 use quakespec::design::newmark_hall::{NewmarkHall, Percentile};
 use quakespec::design::{DesignCode, DesignSpectrum, asce7::Asce7, target};
 use quakespec::grid::{self, NGA_WEST2_PERIODS_S};
+use quakespec::output::{SvgFile, TargetCsv, WholeFile};
+use quakespec::plot::design_svg;
 use quakespec::units::LengthUnit;
 
 use super::Outcome;
@@ -162,11 +164,14 @@ pub fn run(args: DesignArgs) -> anyhow::Result<Outcome> {
             (t, Vec::new(), out)
         }
     };
-    target::write(&out.out, &spectrum)?;
+    TargetCsv {
+        periods_s: &spectrum.periods_s,
+        psa_g: &spectrum.psa_g,
+    }
+    .write(&out.out)?;
     // The tripartite SVG beside the CSV: FILE with the extension .svg.
     let svg_path = out.out.with_extension("svg");
-    let svg = quakespec::design::plots::design_svg(&spectrum, out.length_unit);
-    quakespec::output::atomic::write(&svg_path, svg.as_bytes())?;
+    SvgFile(&design_svg(&spectrum, out.length_unit)).write(&svg_path)?;
     let written = [out.out.clone(), svg_path];
     println!("{}", spectrum.label);
     if !corners.is_empty() {

@@ -1,10 +1,11 @@
 //! `quakespec plot`: overlay records of an existing spectra.csv on one chart without
 //! recomputing anything.
 
+use std::collections::HashMap;
 use std::path::PathBuf;
 
 use anyhow::Context;
-use quakespec::output::{atomic, spectra_csv};
+use quakespec::output::{PngFile, RunLayout, SvgFile, WholeFile, spectra_csv};
 use quakespec::plot::{self, Axes, PlotKind};
 use quakespec::spectra::SpectrumPoint;
 
@@ -21,8 +22,10 @@ pub enum ImageFormat {
 pub struct PlotArgs {
     /// A spectra.csv written by `quakespec compute` (any --length-unit).
     pub spectra_csv: PathBuf,
-    /// Records to draw, comma-separated ids (default: every record in the file).
-    #[arg(long, value_delimiter = ',')]
+    /// Records to draw (default: every record in the file). Give it once per id, or a
+    /// comma list of ids; a value that is itself an id of the file (one with a comma in
+    /// it) names that record whole.
+    #[arg(long)]
     pub records: Vec<String>,
     /// What to draw: tripartite (PSV on four-way log paper), psa (g) or sd against period.
     #[arg(long, default_value = "tripartite")]
@@ -38,48 +41,62 @@ pub struct PlotArgs {
     pub format: ImageFormat,
 }
 
+/// The ids `--records` names, in the order given, each once. A value that is an id of
+/// the file is that id, commas and all; any other value is a comma list of ids (pieces
+/// trimmed, empty pieces ignored). Returns the ids and the pieces that name no record.
+pub fn selected_ids(values: &[String], available: &[&str]) -> (Vec<String>, Vec<String>) {
+    let mut ids: Vec<String> = Vec::new();
+    let mut missing = Vec::new();
+    for v in values {
+        let pieces: Vec<&str> = if available.contains(&v.as_str()) {
+            vec![v.as_str()]
+        } else {
+            v.split(',')
+                .map(str::trim)
+                .filter(|s| !s.is_empty())
+                .collect()
+        };
+        for p in pieces {
+            if !available.contains(&p) {
+                missing.push(p.to_string());
+            } else if !ids.iter().any(|i| i == p) {
+                ids.push(p.to_string());
+            }
+        }
+    }
+    (ids, missing)
+}
+
 pub fn run(args: PlotArgs) -> anyhow::Result<Outcome> {
     let table = spectra_csv::read(&args.spectra_csv)?;
+    let by_record: HashMap<&str, Vec<SpectrumPoint>> =
+        table.points_by_record().into_iter().collect();
     let available = table.record_ids();
     let ids: Vec<String> = if args.records.is_empty() {
-        available.clone()
+        available.iter().map(|s| s.to_string()).collect()
     } else {
-        let wanted: Vec<String> = args
-            .records
-            .iter()
-            .map(|s| s.trim().to_string())
-            .filter(|s| !s.is_empty())
-            .collect();
-        let missing: Vec<&String> = wanted.iter().filter(|w| !available.contains(w)).collect();
+        let (ids, missing) = selected_ids(&args.records, &available);
         if !missing.is_empty() {
-            let list = |v: &[&String]| {
-                v.iter()
-                    .map(|s| format!("'{s}'"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
+            let list = |v: &mut dyn Iterator<Item = &str>| {
+                v.map(|s| format!("'{s}'")).collect::<Vec<_>>().join(", ")
             };
-            let shown: Vec<&String> = available.iter().take(10).collect();
             anyhow::bail!(
                 "{}: no record {} (records in the file: {}{})",
                 args.spectra_csv.display(),
-                list(&missing),
-                list(&shown),
+                list(&mut missing.iter().map(String::as_str)),
+                list(&mut available.iter().take(10).copied()),
                 if available.len() > 10 { ", ..." } else { "" }
             );
         }
-        wanted
+        ids
     };
     if ids.is_empty() {
         anyhow::bail!("{}: the file holds no records", args.spectra_csv.display());
     }
 
-    let points: Vec<(String, Vec<SpectrumPoint>)> = ids
+    let records: Vec<(&str, &[SpectrumPoint])> = ids
         .iter()
-        .map(|id| (id.clone(), table.record(id)))
-        .collect();
-    let records: Vec<(&str, &[SpectrumPoint])> = points
-        .iter()
-        .map(|(id, p)| (id.as_str(), p.as_slice()))
+        .map(|id| (id.as_str(), by_record[id.as_str()].as_slice()))
         .collect();
     let file_name = args
         .spectra_csv
@@ -97,17 +114,20 @@ pub fn run(args: PlotArgs) -> anyhow::Result<Outcome> {
         ImageFormat::Png => "png",
     };
     let out = args.out.clone().unwrap_or_else(|| {
-        args.spectra_csv
+        let dir = args
+            .spectra_csv
             .parent()
-            .unwrap_or(std::path::Path::new("."))
-            .join(format!("plot.{}.{ext}", args.kind))
+            .unwrap_or(std::path::Path::new("."));
+        RunLayout::new(dir).overlay_plot(args.kind.name(), ext)
     });
     let svg = chart.render_svg();
-    let bytes = match args.format {
-        ImageFormat::Svg => svg.into_bytes(),
-        ImageFormat::Png => plot::png::svg_to_png(&svg, plot::png::DEFAULT_SCALE)?,
-    };
-    atomic::write(&out, &bytes).with_context(|| format!("writing {}", out.display()))?;
+    match args.format {
+        ImageFormat::Svg => SvgFile(&svg).write(&out),
+        ImageFormat::Png => {
+            PngFile(&plot::png::svg_to_png(&svg, plot::png::DEFAULT_SCALE)?).write(&out)
+        }
+    }
+    .with_context(|| format!("writing {}", out.display()))?;
     println!(
         "{}: {} record(s), {} curve(s)",
         out.display(),
@@ -115,4 +135,25 @@ pub fn run(args: PlotArgs) -> anyhow::Result<Outcome> {
         chart.polylines.len()
     );
     Ok(Outcome::AllGood)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn records_whole_or_as_comma_lists() {
+        let avail = ["a", "b", "a,b", "c d"];
+        let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+        // An id with a comma, named whole; the others by a list and a repeat.
+        assert_eq!(
+            selected_ids(&s(&["a,b", "c d, a", "b"]), &avail),
+            (s(&["a,b", "c d", "a", "b"]), vec![])
+        );
+        // Not an id: split; unknown pieces reported.
+        assert_eq!(
+            selected_ids(&s(&["b, x,", "y"]), &avail),
+            (s(&["b"]), s(&["x", "y"]))
+        );
+    }
 }

@@ -5,8 +5,10 @@
 use std::path::PathBuf;
 
 use quakespec::design::target;
-use quakespec::output::spectra_csv;
+use quakespec::output::{RunLayout, ScaleFactorsCsv, SuiteCsv, SvgFile, WholeFile, spectra_csv};
+use quakespec::plot::{SuiteCurves, scaled_suite_svg};
 use quakespec::scale::{self, ASCE7_16_MIN_RECORDS, PeriodRange, ScaleMethod};
+use quakespec::stats;
 
 use super::Outcome;
 
@@ -49,7 +51,23 @@ pub fn run(args: ScaleArgs) -> anyhow::Result<Outcome> {
     let table = spectra_csv::read(&args.spectra_csv)?;
     let target = target::read(&args.target)?;
     let scaling = scale::scale(&table, &target, range, args.method, args.damping)?;
-    let written = scale::write_scaling(&table, &target, &scaling, &args.out)?;
+    let scaled = scale::scaled_table(&table, &scaling);
+    let scaled_stats = stats::suite_statistics(&scaled)?;
+    let svg = scaled_suite_svg(
+        &SuiteCurves::from_table(&scaled),
+        &scaled_stats,
+        &target,
+        &scaling,
+    );
+    let layout = RunLayout::new(&args.out);
+    let written = [
+        layout.scale_factors_csv(),
+        layout.scaled_suite_csv(),
+        layout.scaled_suite_svg(),
+    ];
+    ScaleFactorsCsv(&scaling).write(&written[0])?;
+    SuiteCsv(&scaled_stats).write(&written[1])?;
+    SvgFile(&svg).write(&written[2])?;
     println!(
         "matched over {}-{} s to {}",
         range.min_s, range.max_s, target.label

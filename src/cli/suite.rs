@@ -4,7 +4,8 @@
 use std::path::PathBuf;
 
 use quakespec::design::target;
-use quakespec::output::spectra_csv;
+use quakespec::output::{RunLayout, SuiteCsv, SvgFile, WholeFile, spectra_csv};
+use quakespec::plot::{SuiteCurves, suite_svg};
 use quakespec::stats;
 
 use super::Outcome;
@@ -24,11 +25,16 @@ pub struct SuiteArgs {
 pub fn run(args: SuiteArgs) -> anyhow::Result<Outcome> {
     let table = spectra_csv::read(&args.spectra_csv)?;
     let target = args.target.as_deref().map(target::read).transpose()?;
-    let written = stats::write_suite(&table, &args.out, target.as_ref())?;
+    let stats = stats::suite_statistics(&table)?;
+    let curves = SuiteCurves::from_table(&table);
+    let layout = RunLayout::new(&args.out);
+    let written = [layout.suite_csv(), layout.suite_svg()];
+    SuiteCsv(&stats).write(&written[0])?;
+    SvgFile(&suite_svg(&curves, &stats, "Suite", target.as_ref())).write(&written[1])?;
     println!(
         "{} records, {} damping ratio(s): wrote {}",
-        stats::rows_by_record(&table).len(),
-        table.dampings().len(),
+        curves.n_records(),
+        stats.dampings().len(),
         super::path_list(&written)
     );
     Ok(Outcome::AllGood)

@@ -15,24 +15,16 @@
 pub mod asce7;
 pub mod eurocode8;
 pub mod newmark_hall;
-pub mod plots;
 pub mod target;
-
-use std::path::PathBuf;
 
 use crate::output::OutputError;
 
-/// A bad design parameter, a bad target file, or a period the target does not cover.
+/// A bad design parameter, a bad target file (`Output`: file, line and problem), or a
+/// period the target does not cover.
 #[derive(Debug, thiserror::Error)]
 pub enum DesignError {
     #[error("{0}")]
     Parameter(String),
-    #[error("{path}:{line}: {message}")]
-    Target {
-        path: PathBuf,
-        line: usize,
-        message: String,
-    },
     #[error("{0}")]
     Span(String),
     #[error(transparent)]

@@ -1,108 +1,60 @@
 //! The target file: `period_s,psa_g`, one row per period, periods strictly ascending, PSA
-//! in g and > 0. `design` writes it; `suite --target` and `scale --target` read it, so
-//! any user target (a site-specific or a multi-period spectrum) works the same way.
+//! in g and > 0. `design` writes it (`output::TargetCsv`); `suite --target` and
+//! `scale --target` read it here, so any user target (a site-specific or a multi-period
+//! spectrum) works the same way.
 
 use std::path::Path;
 
 use super::{DesignError, DesignSpectrum};
-use crate::output::spectra_csv::split_csv_line;
-use crate::output::{OutputError, atomic, fmt_f64};
+use crate::output::csv_read::CsvTableReader;
+use crate::output::target_csv::TARGET_COLUMNS;
 
-/// The header line of a target file.
-pub const TARGET_HEADER: &str = "period_s,psa_g";
-
-/// The file's text.
-pub fn target_csv(spectrum: &DesignSpectrum) -> String {
-    let mut s = String::from(TARGET_HEADER);
-    s.push('\n');
-    for (t, a) in spectrum.periods_s.iter().zip(&spectrum.psa_g) {
-        s.push_str(&format!("{},{}\n", fmt_f64(*t), fmt_f64(*a)));
-    }
-    s
-}
-
-/// Write a target file (atomically: whole or not at all).
-pub fn write(path: &Path, spectrum: &DesignSpectrum) -> Result<(), DesignError> {
-    Ok(atomic::write(path, target_csv(spectrum).as_bytes())?)
-}
-
-/// Read a target file; errors name the file, the line and what is wrong with it. The label
-/// is the file name.
+/// Read a target file; errors name the file, the line and what is wrong with it. A UTF-8
+/// BOM before the header is accepted. The label is the file name.
 pub fn read(path: &Path) -> Result<DesignSpectrum, DesignError> {
-    let text = std::fs::read_to_string(path).map_err(|e| OutputError::io(path, e))?;
-    let err = |line: usize, message: String| DesignError::Target {
-        path: path.to_path_buf(),
-        line,
-        message,
-    };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim_end_matches('\r')))
-        .filter(|(_, l)| !l.trim().is_empty());
-    let (n, header) = lines.next().ok_or_else(|| {
-        err(
-            1,
-            format!("file is empty: expected the header '{TARGET_HEADER}'"),
-        )
-    })?;
-    let cols: Vec<String> = split_csv_line(header)
-        .iter()
-        .map(|c| c.trim().to_string())
-        .collect();
-    if cols != ["period_s", "psa_g"] {
-        return Err(err(
-            n,
-            format!("header is '{header}', expected '{TARGET_HEADER}' (periods in s, PSA in g)"),
-        ));
-    }
+    let header = TARGET_COLUMNS.join(",");
+    let mut r = CsvTableReader::open(path, &format!("the header '{header}'"))?;
+    r.expect_header(&TARGET_COLUMNS, " (periods in s, PSA in g)")?;
     let (mut periods_s, mut psa_g) = (Vec::new(), Vec::new());
-    for (n, line) in lines {
-        let f = split_csv_line(line);
-        if f.len() != 2 {
-            return Err(err(
-                n,
-                format!("{} fields, expected 2 (period_s,psa_g)", f.len()),
-            ));
+    while let Some(row) = r.next_row()? {
+        row.expect_columns()?;
+        let (t, a) = (row.number(0)?, row.number(1)?);
+        for (what, v) in [("period_s", t), ("psa_g", a)] {
+            if !v.is_finite() {
+                return Err(row
+                    .error(format!("{what} {v} is not a finite number"))
+                    .into());
+            }
         }
-        let num = |s: &str, what: &str| -> Result<f64, DesignError> {
-            s.trim()
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| err(n, format!("{what} '{}' is not a finite number", s.trim())))
-        };
-        let t = num(&f[0], "period_s")?;
-        let a = num(&f[1], "psa_g")?;
         if t < 0.0 {
-            return Err(err(n, format!("period {t} s is negative")));
+            return Err(row.error(format!("period {t} s is negative")).into());
         }
         if let Some(&prev) = periods_s.last()
             && t <= prev
         {
-            return Err(err(
-                n,
-                format!(
+            return Err(row
+                .error(format!(
                     "period {t} s does not increase on {prev} s: sort the rows by period and drop duplicates"
-                ),
-            ));
+                ))
+                .into());
         }
         if a <= 0.0 {
-            return Err(err(
-                n,
-                format!(
+            return Err(row
+                .error(format!(
                     "psa_g {a} at {t} s: target ordinates must be > 0 (they are interpolated in log)"
-                ),
-            ));
+                ))
+                .into());
         }
         periods_s.push(t);
         psa_g.push(a);
     }
     if periods_s.iter().filter(|&&t| t > 0.0).count() < 2 {
-        return Err(err(
-            n,
-            "fewer than two periods > 0: a target needs at least two to interpolate between".into(),
-        ));
+        return Err(r
+            .header_error(
+                "fewer than two periods > 0: a target needs at least two to interpolate between"
+                    .into(),
+            )
+            .into());
     }
     let label = path
         .file_name()
@@ -114,13 +66,23 @@ pub fn read(path: &Path) -> Result<DesignSpectrum, DesignError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::output::{TargetCsv, WholeFile};
 
     #[test]
     fn round_trip_and_errors_name_the_line() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("t.csv");
         let s = DesignSpectrum::new("x", vec![0.0, 0.1, 1.0 / 3.0], vec![0.4, 1.0, 0.7]).unwrap();
-        write(&p, &s).unwrap();
+        TargetCsv {
+            periods_s: &s.periods_s,
+            psa_g: &s.psa_g,
+        }
+        .write(&p)
+        .unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&p).unwrap(),
+            "period_s,psa_g\n0,0.4\n0.1,1\n0.3333333333333333,0.7\n"
+        );
         let back = read(&p).unwrap();
         assert_eq!(back.periods_s, s.periods_s);
         assert_eq!(back.psa_g, s.psa_g);
@@ -129,12 +91,27 @@ mod tests {
         let cases = [
             ("", ":1:", "empty"),
             ("period,sa\n", ":1:", "expected 'period_s,psa_g'"),
-            ("period_s,psa_g\n0.1,1\n0.2\n", ":3:", "2 (period_s,psa_g)"),
+            (
+                "period_s,psa_g\n0.1,1\n0.2\n",
+                ":3:",
+                "1 fields, expected 2 (period_s,psa_g)",
+            ),
             ("period_s,psa_g\n0.1,1\n0.2,x\n", ":3:", "psa_g 'x'"),
+            (
+                "period_s,psa_g\n0.1,1\n0.2,inf\n",
+                ":3:",
+                "psa_g inf is not a finite",
+            ),
             ("period_s,psa_g\n0.2,1\n0.1,1\n", ":3:", "does not increase"),
             ("period_s,psa_g\n0.1,1\n0.2,0\n", ":3:", "> 0"),
             ("period_s,psa_g\n-0.1,1\n", ":2:", "negative"),
-            ("period_s,psa_g\n0,1\n0.1,1\n", "", "fewer than two"),
+            ("period_s,psa_g\n0,1\n0.1,1\n", ":1:", "fewer than two"),
+            // A header with an invisible character: the message shows it.
+            (
+                "period_s,psa_g\u{a0}x\n0.1,1\n",
+                ":1:",
+                "column 2 is 'psa_g\\u{a0}x', not 'psa_g'",
+            ),
         ];
         for (text, line, what) in cases {
             std::fs::write(&p, text).unwrap();
@@ -144,8 +121,8 @@ mod tests {
                 "{text:?}: {e}"
             );
         }
-        // CRLF and blank lines are fine.
-        std::fs::write(&p, "period_s,psa_g\r\n\r\n0.1,1\r\n1,0.5\r\n").unwrap();
+        // CRLF, blank lines, spaces around fields and a BOM are fine.
+        std::fs::write(&p, "\u{feff}period_s, psa_g\r\n\r\n0.1, 1\r\n1,0.5\r\n").unwrap();
         assert_eq!(read(&p).unwrap().psa_g, vec![1.0, 0.5]);
     }
 }

@@ -5,19 +5,23 @@ use std::path::Path;
 
 use super::OutputError;
 
-/// Write `bytes` to `path` atomically: a temporary file in the same folder (same file
-/// system, so the rename is atomic), then renamed over `path`.
-pub fn write(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+fn temp_in(path: &Path) -> Result<tempfile::NamedTempFile, OutputError> {
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
-    let mut tmp = tempfile::Builder::new()
+    tempfile::Builder::new()
         .prefix(".quakespec-")
         .suffix(".tmp")
         .tempfile_in(dir)
-        .map_err(|e| OutputError::io(dir, e))?;
+        .map_err(|e| OutputError::io(dir, e))
+}
+
+/// Write `bytes` to `path` atomically: a temporary file in the same folder (same file
+/// system, so the rename is atomic), then renamed over `path`.
+pub fn write(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let mut tmp = temp_in(path)?;
     tmp.write_all(bytes).map_err(|e| OutputError::io(path, e))?;
     // No fsync here: these are the many small per-record files, and an fsync each cost
     // more than computing them (1000 records: 2.2 s against 0.3 s). The rename still makes
@@ -28,48 +32,46 @@ pub fn write(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     Ok(())
 }
 
-/// An output being built in memory or streamed to a temporary file, renamed on `commit`.
-/// Dropped without `commit`, the temporary file is removed and `path` is untouched.
+/// An output streamed to a temporary file, renamed on `commit`. Dropped without `commit`,
+/// the temporary file is removed and `path` is untouched. Unbuffered: the CSV writer on
+/// top buffers.
 pub struct AtomicFile {
     path: std::path::PathBuf,
     tmp: tempfile::NamedTempFile,
-    writer: std::io::BufWriter<std::fs::File>,
 }
 
 impl AtomicFile {
     pub fn create(path: &Path) -> Result<Self, OutputError> {
-        let dir = path
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
-        let tmp = tempfile::Builder::new()
-            .prefix(".quakespec-")
-            .suffix(".tmp")
-            .tempfile_in(dir)
-            .map_err(|e| OutputError::io(dir, e))?;
-        let file = tmp.reopen().map_err(|e| OutputError::io(path, e))?;
         Ok(AtomicFile {
             path: path.to_path_buf(),
-            tmp,
-            writer: std::io::BufWriter::new(file),
+            tmp: temp_in(path)?,
         })
     }
 
-    pub fn writer(&mut self) -> &mut impl Write {
-        &mut self.writer
+    pub fn path(&self) -> &Path {
+        &self.path
     }
 
+    /// Sync and rename into place.
     pub fn commit(self) -> Result<(), OutputError> {
-        let AtomicFile { path, tmp, writer } = self;
-        let file = writer
-            .into_inner()
-            .map_err(|e| OutputError::io(&path, e.into_error()))?;
-        file.sync_all().map_err(|e| OutputError::io(&path, e))?;
+        let AtomicFile { path, tmp } = self;
+        tmp.as_file()
+            .sync_all()
+            .map_err(|e| OutputError::io(&path, e))?;
         make_readable(tmp.path(), &path)?;
         tmp.persist(&path)
             .map_err(|e| OutputError::io(&path, e.error))?;
         Ok(())
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.tmp.write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.tmp.flush()
     }
 }
 
@@ -97,13 +99,13 @@ mod tests {
         std::fs::write(&p, "old").unwrap();
         {
             let mut f = AtomicFile::create(&p).unwrap();
-            f.writer().write_all(b"half").unwrap();
+            f.write_all(b"half").unwrap();
             // dropped: simulates a failure mid-write
         }
         assert_eq!(std::fs::read_to_string(&p).unwrap(), "old");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
         let mut f = AtomicFile::create(&p).unwrap();
-        f.writer().write_all(b"new").unwrap();
+        f.write_all(b"new").unwrap();
         f.commit().unwrap();
         assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
         write(&p, b"again").unwrap();

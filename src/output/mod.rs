@@ -1,12 +1,40 @@
-//! Output files, one exporter per file kind. Every file is written to a temporary file in
-//! the destination folder and renamed into place ([`atomic`]), so a crash or a failed
-//! record never leaves a half-written file behind and a re-run replaces files cleanly.
+//! Output files. Every file kind has one writer type here, of one of two shapes:
+//!
+//! - streamed, where rows arrive a record at a time and a run may hold 20,000 records:
+//!   [`spectra_csv::SpectraCsvWriter`] and [`records_csv::RecordsCsvWriter`] (`create`,
+//!   then a row group per record, then `finish`);
+//! - whole, where the content is at hand: a value borrowing it that implements
+//!   [`WholeFile`] (`write(path)`): [`spectra_csv::RecordCsv`], [`tripartite_csv::TripartiteCsv`],
+//!   [`suite_csv::SuiteCsv`], [`scale_factors_csv::ScaleFactorsCsv`],
+//!   [`target_csv::TargetCsv`], [`image::SvgFile`], [`image::PngFile`].
+//!
+//! Either way the file is written to a temporary file in the destination folder and
+//! renamed into place ([`atomic`]), so a crash or a failed record never leaves a
+//! half-written file behind and a re-run replaces files cleanly. Where files go in a run
+//! folder is decided in one place, [`layout::RunLayout`]. CSV is written and read with
+//! the `csv` crate; [`csv_read`] is the reading skeleton every reader shares.
 
 pub mod atomic;
+pub mod csv_read;
+pub mod image;
+pub mod layout;
 pub mod records_csv;
+pub mod scale_factors_csv;
 pub mod spectra_csv;
+pub mod suite_csv;
+pub mod target_csv;
+pub mod tripartite_csv;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+pub use image::{PngFile, RecordPlotFiles, SvgFile};
+pub use layout::{RecordFile, RunLayout, record_stem};
+pub use records_csv::RecordsCsvWriter;
+pub use scale_factors_csv::ScaleFactorsCsv;
+pub use spectra_csv::{RecordCsv, SpectraCsvWriter, SpectrumRows};
+pub use suite_csv::SuiteCsv;
+pub use target_csv::TargetCsv;
+pub use tripartite_csv::TripartiteCsv;
 
 /// An output file could not be written or read.
 #[derive(Debug, thiserror::Error)]
@@ -32,10 +60,80 @@ impl OutputError {
             source,
         }
     }
+
+    /// A CSV writer's error: I/O underneath, or (never for the plain fields written here)
+    /// a serialization error, reported as I/O on `path` all the same.
+    pub(crate) fn csv(path: &Path, e: csv::Error) -> Self {
+        let source = match e.into_kind() {
+            csv::ErrorKind::Io(e) => e,
+            other => std::io::Error::other(format!("{other:?}")),
+        };
+        OutputError::io(path, source)
+    }
 }
 
 /// Format an f64 so it round-trips exactly (Rust's `{}` prints the shortest string that
-/// parses back to the same value).
+/// parses back to the same value). Every number in every output goes through here (the
+/// csv crate's own serializer prints floats differently: `1e-5`, `0.0`).
 pub fn fmt_f64(x: f64) -> String {
     format!("{x}")
+}
+
+/// An f64 that serializes as [`fmt_f64`] prints it, for the serde row types of the CSV
+/// writers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
+
+impl serde::Serialize for Num {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(&self.0)
+    }
+}
+
+/// A file kind written whole: its bytes are made in memory, then written atomically
+/// ([`atomic::write`]: whole or not at all, no fsync, as suits many small files).
+pub trait WholeFile {
+    /// The file's bytes, appended to `buf`.
+    fn render(&self, buf: &mut Vec<u8>) -> Result<(), csv::Error>;
+
+    /// Write the file at `path` (its folder is created if missing).
+    fn write(&self, path: &Path) -> Result<(), OutputError> {
+        let mut buf = Vec::new();
+        self.render(&mut buf)
+            .map_err(|e| OutputError::csv(path, e))?;
+        atomic::write(path, &buf)
+    }
+}
+
+/// A CSV writer over `w` as every output writes: `,`, `\n` line ends, fields quoted only
+/// where they must be (a delimiter, quote, CR or LF inside).
+pub(crate) fn csv_writer<W: std::io::Write>(w: W) -> csv::Writer<W> {
+    csv::WriterBuilder::new()
+        .has_headers(false)
+        .buffer_capacity(64 * 1024)
+        .from_writer(w)
+}
+
+/// Flush a streamed CSV, sync it and rename it into place.
+pub(crate) fn commit_csv(csv: csv::Writer<atomic::AtomicFile>) -> Result<(), OutputError> {
+    let file = csv.into_inner().map_err(|e| {
+        let source = std::io::Error::new(e.error().kind(), e.error().to_string());
+        OutputError::io(e.into_inner().get_ref().path(), source)
+    })?;
+    file.commit()
+}
+
+/// Serialize `header` then `rows` to `buf`: the body of every serde-row CSV kind.
+pub(crate) fn render_rows<T: serde::Serialize>(
+    buf: &mut Vec<u8>,
+    header: &[&str],
+    rows: impl IntoIterator<Item = T>,
+) -> Result<(), csv::Error> {
+    let mut w = csv_writer(buf);
+    w.write_record(header)?;
+    for r in rows {
+        w.serialize(r)?;
+    }
+    w.flush()?;
+    Ok(())
 }

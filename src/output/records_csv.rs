@@ -1,98 +1,77 @@
 //! `records.csv`: one row per record read, with its ground-motion peaks.
 //! Columns: `record,source,format,component,npts,dt_s,duration_s,pga_g,pgv_<L>ps,pgd_<L>`.
 
-use std::io::Write;
 use std::path::Path;
 
-use super::{OutputError, atomic::AtomicFile, fmt_f64, spectra_csv::csv_field};
-use crate::record::Record;
+use super::{Num, OutputError, atomic::AtomicFile, csv_writer};
+use crate::record::{Record, ground::ground_peaks};
 use crate::units::{G_MPS2, LengthUnit};
 
-/// Peak ground velocity and displacement of the piecewise-linear record, integrated
-/// exactly (velocity is piecewise quadratic, displacement piecewise cubic; peaks read at
-/// the samples and at interior extrema of velocity where a changes sign), from rest, with
-/// no baseline correction.
-pub fn ground_peaks(accel_mps2: &[f64], dt_s: f64) -> (f64, f64) {
-    let (mut v, mut d) = (0.0_f64, 0.0_f64);
-    let (mut pgv, mut pgd) = (0.0_f64, 0.0_f64);
-    for w in accel_mps2.windows(2) {
-        let (a0, a1) = (w[0], w[1]);
-        // Interior velocity extremum where a(τ) = 0 within the step.
-        if a0 * a1 < 0.0 {
-            let tau = dt_s * a0 / (a0 - a1);
-            let v_ext = v + a0 * tau + (a1 - a0) * tau * tau / (2.0 * dt_s);
-            pgv = pgv.max(v_ext.abs());
-        }
-        // Exact integrals of a linear a over one step.
-        d += v * dt_s + (2.0 * a0 + a1) * dt_s * dt_s / 6.0;
-        v += (a0 + a1) * dt_s / 2.0;
-        pgv = pgv.max(v.abs());
-        pgd = pgd.max(d.abs());
-    }
-    (pgv, pgd)
+#[derive(serde::Serialize)]
+struct Row<'a> {
+    record: &'a str,
+    source: String,
+    format: &'a str,
+    component: &'a str,
+    npts: usize,
+    dt_s: Num,
+    duration_s: Num,
+    pga_g: Num,
+    pgv: Num,
+    pgd: Num,
 }
 
-pub struct RecordsWriter {
-    file: AtomicFile,
+/// Streams `records.csv` a record at a time; renamed into place on `finish`.
+pub struct RecordsCsvWriter {
+    csv: csv::Writer<AtomicFile>,
     unit: LengthUnit,
 }
 
-impl RecordsWriter {
+impl RecordsCsvWriter {
     pub fn create(path: &Path, unit: LengthUnit) -> Result<Self, OutputError> {
-        let mut file = AtomicFile::create(path)?;
+        let mut csv = csv_writer(AtomicFile::create(path)?);
         let l = unit.suffix();
-        let header = format!(
-            "record,source,format,component,npts,dt_s,duration_s,pga_g,pgv_{l}ps,pgd_{l}\n"
-        );
-        file.writer()
-            .write_all(header.as_bytes())
-            .map_err(|e| OutputError::io(path, e))?;
-        Ok(RecordsWriter { file, unit })
+        let (pgv, pgd) = (format!("pgv_{l}ps"), format!("pgd_{l}"));
+        let header = [
+            "record",
+            "source",
+            "format",
+            "component",
+            "npts",
+            "dt_s",
+            "duration_s",
+            "pga_g",
+            &pgv,
+            &pgd,
+        ];
+        csv.write_record(header)
+            .map_err(|e| OutputError::csv(path, e))?;
+        Ok(RecordsCsvWriter { csv, unit })
     }
 
     pub fn write_record(&mut self, r: &Record) -> Result<(), OutputError> {
         let (pgv, pgd) = ground_peaks(&r.accel_mps2, r.dt_s);
-        let line = [
-            csv_field(&r.id),
-            csv_field(&r.source.display().to_string()),
-            r.format.name().to_string(),
-            csv_field(r.component.as_deref().unwrap_or("")),
-            r.npts().to_string(),
-            fmt_f64(r.dt_s),
+        let row = Row {
+            record: &r.id,
+            source: r.source.display().to_string(),
+            format: r.format.name(),
+            component: r.component.as_deref().unwrap_or(""),
+            npts: r.npts(),
+            dt_s: Num(r.dt_s),
             // (npts − 1)·dt carries binary noise (127.99000000000001): nanoseconds suffice.
-            fmt_f64((r.duration_s() * 1e9).round() / 1e9),
-            fmt_f64(r.pga_mps2() / G_MPS2),
-            fmt_f64(self.unit.from_m(pgv)),
-            fmt_f64(self.unit.from_m(pgd)),
-        ]
-        .join(",");
-        writeln!(self.file.writer(), "{line}").map_err(|e| OutputError::io("records.csv", e))
+            duration_s: Num((r.duration_s() * 1e9).round() / 1e9),
+            pga_g: Num(r.pga_mps2() / G_MPS2),
+            pgv: Num(self.unit.from_m(pgv)),
+            pgd: Num(self.unit.from_m(pgd)),
+        };
+        if let Err(e) = self.csv.serialize(row) {
+            return Err(OutputError::csv(self.csv.get_ref().path(), e));
+        }
+        Ok(())
     }
 
+    /// Flush, sync and rename into place.
     pub fn finish(self) -> Result<(), OutputError> {
-        self.file.commit()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Constant a0 from rest: v = a0 t, d = a0 t²/2 exactly for piecewise-linear input.
-    #[test]
-    fn ground_peaks_of_constant_acceleration() {
-        let a = vec![2.0; 101];
-        let (pgv, pgd) = ground_peaks(&a, 0.01);
-        assert!((pgv - 2.0).abs() < 1e-13);
-        assert!((pgd - 1.0).abs() < 1e-13);
-    }
-
-    /// One triangle pulse up and one down: the velocity peaks where a crosses zero, mid-step.
-    #[test]
-    fn velocity_peak_between_samples() {
-        let a = [0.0, 1.0, -1.0, 0.0];
-        let (pgv, _) = ground_peaks(&a, 1.0);
-        // v after step 1 = 0.5, then a goes 1 → −1 crossing at τ = 0.5: v = 0.5 + 0.25 = 0.75.
-        assert!((pgv - 0.75).abs() < 1e-15, "{pgv}");
+        super::commit_csv(self.csv)
     }
 }

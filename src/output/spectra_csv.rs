@@ -1,15 +1,17 @@
-//! `spectra.csv` (tidy: a row per record, damping, period) and `<record>.csv` (the same
-//! columns without `record`), and the reader that `plot`, `suite` and `scale` use to work
-//! from a file written before.
+//! `spectra.csv` (tidy: a row per record, damping, period) and `records/<stem>.csv` (the
+//! same columns without `record`), and the reader that `plot`, `suite` and `scale` use to
+//! work from a file written before.
 //!
 //! Columns: `record,damping,period_s,sd_<L>,sv_<L>ps,sa_g,psv_<L>ps,psa_g`, <L> the length
-//! unit (`--length-unit`). Values are printed to round-trip an f64.
+//! unit (`--length-unit`). Values are printed to round-trip an f64; a record id is quoted
+//! where it must be (a comma, quote, CR or LF in it) and reads back as written.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::fmt::Write as _;
+use std::path::Path;
 
-use super::{OutputError, atomic::AtomicFile, fmt_f64};
-use crate::spectra::SpectrumPoint;
+use super::csv_read::CsvTableReader;
+use super::{OutputError, WholeFile, atomic::AtomicFile, csv_writer};
+use crate::spectra::{SpectraRow, SpectraTable, SpectrumPoint};
 use crate::units::{G_MPS2, LengthUnit};
 
 /// Column names after `record` (or alone, for a per-record file).
@@ -26,226 +28,152 @@ pub fn value_columns(unit: LengthUnit) -> [String; 7] {
     ]
 }
 
-fn value_fields(p: &SpectrumPoint, unit: LengthUnit) -> [String; 7] {
-    [
-        fmt_f64(p.damping),
-        fmt_f64(p.period_s),
-        fmt_f64(unit.from_m(p.sd_m)),
-        fmt_f64(unit.from_m(p.sv_mps)),
-        fmt_f64(p.sa_mps2 / G_MPS2),
-        fmt_f64(unit.from_m(p.psv_mps)),
-        fmt_f64(p.psa_mps2 / G_MPS2),
-    ]
+/// The value fields of a record's points, formatted once in a length unit for both
+/// `spectra.csv` and the record's own file (f64 formatting is their main cost).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpectrumRows {
+    unit: LengthUnit,
+    /// Every field's text, one after another.
+    text: String,
+    /// Where each field ends in `text`, 7 per row.
+    ends: Vec<usize>,
+}
+
+const FIELDS: usize = 7;
+
+impl SpectrumRows {
+    pub fn new(points: &[SpectrumPoint], unit: LengthUnit) -> Self {
+        let mut text = String::with_capacity(points.len() * 120);
+        let mut ends = Vec::with_capacity(points.len() * FIELDS);
+        for p in points {
+            for v in [
+                p.damping,
+                p.period_s,
+                unit.from_m(p.sd_m),
+                unit.from_m(p.sv_mps),
+                p.sa_mps2 / G_MPS2,
+                unit.from_m(p.psv_mps),
+                p.psa_mps2 / G_MPS2,
+            ] {
+                write!(text, "{v}").expect("writing to a String cannot fail");
+                ends.push(text.len());
+            }
+        }
+        SpectrumRows { unit, text, ends }
+    }
+
+    pub fn unit(&self) -> LengthUnit {
+        self.unit
+    }
+
+    pub fn len(&self) -> usize {
+        self.ends.len() / FIELDS
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.ends.is_empty()
+    }
+
+    /// The fields of row `k`.
+    fn row(&self, k: usize) -> impl Iterator<Item = &[u8]> {
+        (k * FIELDS..(k + 1) * FIELDS).map(move |i| {
+            let start = if i == 0 { 0 } else { self.ends[i - 1] };
+            &self.text.as_bytes()[start..self.ends[i]]
+        })
+    }
 }
 
 /// Streams `spectra.csv` record by record (a 20,000-record suite never needs all its
 /// spectra in memory); renamed into place on `finish`.
-pub struct SpectraWriter {
-    file: AtomicFile,
+pub struct SpectraCsvWriter {
+    csv: csv::Writer<AtomicFile>,
     unit: LengthUnit,
 }
 
-impl SpectraWriter {
+impl SpectraCsvWriter {
     pub fn create(path: &Path, unit: LengthUnit) -> Result<Self, OutputError> {
-        let mut file = AtomicFile::create(path)?;
-        let header = format!("record,{}\n", value_columns(unit).join(","));
-        file.writer()
-            .write_all(header.as_bytes())
-            .map_err(|e| OutputError::io(path, e))?;
-        Ok(SpectraWriter { file, unit })
+        let mut csv = csv_writer(AtomicFile::create(path)?);
+        let header = std::iter::once("record".to_string()).chain(value_columns(unit));
+        csv.write_record(header)
+            .map_err(|e| OutputError::csv(path, e))?;
+        Ok(SpectraCsvWriter { csv, unit })
     }
 
-    pub fn write_record(
-        &mut self,
-        record: &str,
-        points: &[SpectrumPoint],
-    ) -> Result<(), OutputError> {
-        self.write_value_rows(record, &value_rows(points, self.unit))
+    fn path(&self) -> &Path {
+        self.csv.get_ref().path()
     }
 
-    /// Append rows already formatted by [`value_rows`] (in this writer's unit), prefixed with
-    /// the record column. Lets callers format in parallel and write in order.
-    pub fn write_value_rows(&mut self, record: &str, rows: &str) -> Result<(), OutputError> {
-        let id = csv_field(record);
-        let mut s = String::with_capacity(rows.len() + rows.lines().count() * (id.len() + 1));
-        for line in rows.lines() {
-            s.push_str(&id);
-            s.push(',');
-            s.push_str(line);
-            s.push('\n');
+    /// Append a record's rows.
+    pub fn write_record(&mut self, id: &str, points: &[SpectrumPoint]) -> Result<(), OutputError> {
+        self.write_rows(id, &SpectrumRows::new(points, self.unit))
+    }
+
+    /// Append rows already formatted (lets callers format in parallel and write in order).
+    ///
+    /// Panics if `rows` were formatted in another length unit than this file's.
+    pub fn write_rows(&mut self, id: &str, rows: &SpectrumRows) -> Result<(), OutputError> {
+        assert_eq!(
+            rows.unit, self.unit,
+            "rows formatted in another length unit"
+        );
+        for k in 0..rows.len() {
+            let fields = std::iter::once(id.as_bytes()).chain(rows.row(k));
+            if let Err(e) = self.csv.write_record(fields) {
+                return Err(OutputError::csv(self.path(), e));
+            }
         }
-        self.file
-            .writer()
-            .write_all(s.as_bytes())
-            .map_err(|e| OutputError::io(PathBuf::from("spectra.csv"), e))
+        Ok(())
     }
 
+    /// Flush, sync and rename into place.
     pub fn finish(self) -> Result<(), OutputError> {
-        self.file.commit()
+        super::commit_csv(self.csv)
     }
 }
 
-/// The value columns of each point as CSV lines (each ends in a newline), formatted once
-/// for both `spectra.csv` and `<record>.csv` (f64 formatting is their main cost).
-pub fn value_rows(points: &[SpectrumPoint], unit: LengthUnit) -> String {
-    let mut s = String::with_capacity(points.len() * 120);
-    for p in points {
-        s.push_str(&value_fields(p, unit).join(","));
-        s.push('\n');
-    }
-    s
-}
+/// `records/<stem>.csv`: one record's rows, without the `record` column.
+#[derive(Debug, Clone, Copy)]
+pub struct RecordCsv<'a>(pub &'a SpectrumRows);
 
-/// Write `<record>.csv` from rows formatted by [`value_rows`] in `unit`.
-pub fn write_record_file_rows(
-    path: &Path,
-    rows: &str,
-    unit: LengthUnit,
-) -> Result<(), OutputError> {
-    let mut s = value_columns(unit).join(",");
-    s.push('\n');
-    s.push_str(rows);
-    super::atomic::write(path, s.as_bytes())
-}
-
-/// Quote a CSV field when it needs it (ids are file names and may hold commas).
-pub fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
-/// Split one CSV line, honouring double quotes.
-pub fn split_csv_line(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
+impl WholeFile for RecordCsv<'_> {
+    fn render(&self, buf: &mut Vec<u8>) -> Result<(), csv::Error> {
+        let mut w = csv_writer(buf);
+        w.write_record(value_columns(self.0.unit))?;
+        for k in 0..self.0.len() {
+            w.write_record(self.0.row(k))?;
         }
-    }
-    out.push(cur);
-    out
-}
-
-/// One row of a spectra file, back in SI units.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SpectraRow {
-    pub record: String,
-    pub point: SpectrumPoint,
-}
-
-/// A spectra file read back.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SpectraTable {
-    /// The length unit its columns were written in.
-    pub length_unit: LengthUnit,
-    pub rows: Vec<SpectraRow>,
-}
-
-impl SpectraTable {
-    /// Record ids in order of first appearance (one pass: suites run to 20,000 records).
-    pub fn record_ids(&self) -> Vec<String> {
-        let mut seen = std::collections::HashSet::new();
-        self.rows
-            .iter()
-            .filter(|r| seen.insert(r.record.as_str()))
-            .map(|r| r.record.clone())
-            .collect()
-    }
-
-    /// Damping ratios in order of first appearance.
-    pub fn dampings(&self) -> Vec<f64> {
-        let mut v: Vec<f64> = Vec::new();
-        for r in &self.rows {
-            if !v.contains(&r.point.damping) {
-                v.push(r.point.damping);
-            }
-        }
-        v
-    }
-
-    /// The points of one record (in file order).
-    pub fn record(&self, id: &str) -> Vec<SpectrumPoint> {
-        self.rows
-            .iter()
-            .filter(|r| r.record == id)
-            .map(|r| r.point)
-            .collect()
+        w.flush()?;
+        Ok(())
     }
 }
 
 /// Read a `spectra.csv` written by quakespec (any `--length-unit`); the length unit is
 /// taken from the `sd_<L>` column name.
 pub fn read(path: &Path) -> Result<SpectraTable, OutputError> {
-    let text = std::fs::read_to_string(path).map_err(|e| OutputError::io(path, e))?;
-    let perr = |line: usize, message: String| OutputError::Parse {
-        path: path.to_path_buf(),
-        line,
-        message,
-    };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let (_, header) = lines
-        .next()
-        .ok_or_else(|| perr(1, "file is empty: expected a spectra.csv header".into()))?;
-    let cols = split_csv_line(header.trim_end_matches('\r'));
-    let unit = cols
+    let mut r = CsvTableReader::open(path, "a spectra.csv header")?;
+    let unit = r
+        .header()
         .iter()
         .find_map(|c| c.strip_prefix("sd_"))
-        .ok_or_else(|| {
-            perr(
-                1,
-                "no sd_<unit> column: is this a quakespec spectra.csv?".into(),
-            )
-        })?
-        .parse::<LengthUnit>()
-        .map_err(|e| perr(1, e))?;
+        .and_then(|u| u.parse::<LengthUnit>().ok())
+        .unwrap_or(LengthUnit::M);
     let want: Vec<String> = std::iter::once("record".to_string())
         .chain(value_columns(unit))
         .collect();
-    if cols != want {
-        return Err(perr(
-            1,
-            format!(
-                "columns are '{}', expected '{}'",
-                cols.join(","),
-                want.join(",")
-            ),
-        ));
-    }
+    let want: Vec<&str> = want.iter().map(String::as_str).collect();
+    r.expect_header(
+        &want,
+        " (is this a quakespec spectra.csv? <L> in sd_<L>, sv_<L>ps, psv_<L>ps is m, cm, mm, in or ft)",
+    )?;
     let mut rows = Vec::new();
-    for (i, line) in lines {
-        let f = split_csv_line(line.trim_end_matches('\r'));
-        if f.len() != want.len() {
-            return Err(perr(
-                i + 1,
-                format!("{} fields, expected {}", f.len(), want.len()),
-            ));
-        }
-        let mut v = [0.0_f64; 7];
+    while let Some(row) = r.next_row()? {
+        row.expect_columns()?;
+        let mut v = [0.0_f64; FIELDS];
         for (k, slot) in v.iter_mut().enumerate() {
-            *slot = f[k + 1].trim().parse().map_err(|_| {
-                perr(
-                    i + 1,
-                    format!("{} '{}' is not a number", want[k + 1], f[k + 1]),
-                )
-            })?;
+            *slot = row.number(k + 1)?;
         }
         rows.push(SpectraRow {
-            record: f[0].clone(),
+            record: row.field(0).to_string(),
             point: SpectrumPoint {
                 damping: v[0],
                 period_s: v[1],
@@ -267,11 +195,8 @@ pub fn read(path: &Path) -> Result<SpectraTable, OutputError> {
 mod tests {
     use super::*;
 
-    #[test]
-    fn spectra_round_trip_in_inches() {
-        let dir = tempfile::tempdir().unwrap();
-        let p = dir.path().join("spectra.csv");
-        let pts = vec![
+    fn pts() -> Vec<SpectrumPoint> {
+        vec![
             SpectrumPoint {
                 period_s: 0.1,
                 damping: 0.05,
@@ -290,17 +215,37 @@ mod tests {
                 psv_mps: 1.25,
                 psa_mps2: 2.3,
             },
+        ]
+    }
+
+    #[test]
+    fn spectra_round_trip_in_inches_with_any_id() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("spectra.csv");
+        let pts = pts();
+        // Ids as file names can hold: a comma, a quote, a line end, CR, leading and
+        // trailing spaces, non-ASCII. Each must read back exactly.
+        let ids = [
+            "a,b",
+            "say \"hi\"",
+            "two\nlines",
+            "cr\rhere",
+            " padded ",
+            "東京",
+            "c",
         ];
-        let mut w = SpectraWriter::create(&p, LengthUnit::In).unwrap();
-        w.write_record("a,b", &pts).unwrap();
-        w.write_record("c", &pts[..1]).unwrap();
+        let mut w = SpectraCsvWriter::create(&p, LengthUnit::In).unwrap();
+        for id in ids {
+            w.write_record(id, &pts).unwrap();
+        }
         w.finish().unwrap();
         let text = std::fs::read_to_string(&p).unwrap();
         assert!(text.starts_with("record,damping,period_s,sd_in,sv_inps,sa_g,psv_inps,psa_g\n"));
+        assert!(text.contains("\n\"a,b\",0.05,0.1,"));
         let t = read(&p).unwrap();
         assert_eq!(t.length_unit, LengthUnit::In);
-        assert_eq!(t.record_ids(), vec!["a,b".to_string(), "c".to_string()]);
-        let back = t.record("a,b");
+        assert_eq!(t.record_ids(), ids);
+        let back = &t.points_by_record()[0].1;
         for (a, b) in back.iter().zip(&pts) {
             // in → m and g → m/s² multiply by exact-ish constants: one rounding each way.
             for (x, y) in [
@@ -316,17 +261,57 @@ mod tests {
     }
 
     #[test]
-    fn bad_spectra_file_names_the_line() {
+    fn record_file_is_spectra_csv_without_the_record_column() {
+        let rows = SpectrumRows::new(&pts(), LengthUnit::M);
+        let mut buf = Vec::new();
+        RecordCsv(&rows).render(&mut buf).unwrap();
+        let g = G_MPS2;
+        let want = format!(
+            "damping,period_s,sd_m,sv_mps,sa_g,psv_mps,psa_g\n\
+             0.05,0.1,0.0123456789012345,0.3,{},0.77,{}\n\
+             0.05,1,0.2,1.3,{},1.25,{}\n",
+            4.4 / g,
+            4.1 / g,
+            2.4 / g,
+            2.3 / g
+        );
+        assert_eq!(String::from_utf8(buf).unwrap(), want);
+    }
+
+    #[test]
+    fn bad_spectra_files_name_the_line_and_the_difference() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("s.csv");
-        std::fs::write(
-            &p,
-            "record,damping,period_s,sd_m,sv_mps,sa_g,psv_mps,psa_g\nx,0.05,0.1,1,2,3,4,oops\n",
-        )
-        .unwrap();
-        let e = read(&p).unwrap_err().to_string();
-        assert!(e.contains(":2:") && e.contains("psa_g"), "{e}");
-        std::fs::write(&p, "a,b\n").unwrap();
-        assert!(read(&p).is_err());
+        let head = "record,damping,period_s,sd_m,sv_mps,sa_g,psv_mps,psa_g\n";
+        let cases = [
+            (
+                format!("{head}x,0.05,0.1,1,2,3,4,oops\n"),
+                ":2:",
+                "psa_g 'oops' is not a number",
+            ),
+            (
+                format!("{head}\n\nx,0.05,0.1,1\n"),
+                ":4:",
+                "4 fields, expected 8",
+            ),
+            ("a,b\n".into(), ":1:", "column 1 is 'a', not 'record'"),
+            (
+                head.replace("sv_mps", "sv_mps\u{200b}"),
+                ":1:",
+                "'sv_mps\\u{200b}', not 'sv_mps'",
+            ),
+            ("".into(), ":1:", "file is empty"),
+        ];
+        for (text, line, what) in cases {
+            std::fs::write(&p, &text).unwrap();
+            let e = read(&p).unwrap_err().to_string();
+            assert!(
+                e.contains("s.csv") && e.contains(line) && e.contains(what),
+                "{text:?}: {e}"
+            );
+        }
+        // A BOM before the header is accepted.
+        std::fs::write(&p, format!("\u{feff}{head}x,0.05,0.1,1,2,3,4,5\n")).unwrap();
+        assert_eq!(read(&p).unwrap().rows.len(), 1);
     }
 }

@@ -1,33 +1,34 @@
-//! Plots: tripartite (four-way log) spectrum paper, PSA/SD against period, and their PNG
-//! rasterization. [`chart`] is the generic SVG layer every plot is drawn with.
+//! Plots: tripartite (four-way log) spectrum paper, PSA/SD against period, the suite and
+//! scaling plots, and their PNG rasterization. [`chart`] is the generic SVG layer every
+//! plot is drawn with. Plots are rendered here (SVG text, PNG bytes) and written by
+//! `output` (`output::RecordPlotFiles`, `output::SvgFile`, `output::PngFile`).
 //!
-//! - [`write_record_plots`]: what `quakespec compute` writes per record.
+//! - [`record_plots`]: what `quakespec compute` draws per record.
 //! - [`overlay_chart`]: what `quakespec plot` draws from a spectra.csv.
+//! - [`studies`]: the suite, scaled-suite and design-spectrum plots.
 //! - [`tripartite::tripartite_svg`]: four-way paper for arbitrary curves (design spectra).
 
 pub mod chart;
 pub mod png;
 pub mod psa;
+pub mod studies;
 pub mod tripartite;
 
 use std::fmt;
-use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use crate::output::{OutputError, atomic, fmt_f64};
 use crate::record::Record;
-use crate::spectra::SpectrumPoint;
-use crate::units::{G_MPS2, LengthUnit};
+use crate::spectra::{SpectrumPoint, dampings_in_order};
+use crate::units::LengthUnit;
 
 pub use chart::Chart;
 pub use psa::Quantity;
+pub use studies::{SuiteCurves, design_svg, scaled_suite_svg, suite_svg};
 pub use tripartite::{Tripartite, tripartite_svg};
 
-/// A plot could not be made or written.
+/// A plot could not be rendered.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
-    #[error(transparent)]
-    Output(#[from] OutputError),
     /// The SVG could not be parsed or rasterized (a bug, or an image too large).
     #[error("rendering a plot: {0}")]
     Render(String),
@@ -162,9 +163,9 @@ impl fmt::Display for PlotKind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct PlotOptions {
     pub format: PlotFormat,
-    /// Axes of `<id>.spectra.svg`.
+    /// Axes of `plots/<stem>.spectra.svg`.
     pub axes: Axes,
-    /// Unit of SD and PSV on the plots and in `<id>.tripartite.csv` (`--length-unit`).
+    /// Unit of SD and PSV on the plots and in `plots/<stem>.tripartite.csv` (`--length-unit`).
     pub length_unit: LengthUnit,
 }
 
@@ -220,13 +221,7 @@ pub fn damping_label(damping: f64) -> String {
 /// comma when given (an overlay of records). Both the per-record plots and
 /// `quakespec plot` build their curves here, so they draw the same coordinates.
 pub fn curves(points: &[SpectrumPoint], kind: PlotKind, prefix: Option<&str>) -> Vec<Curve> {
-    let mut dampings: Vec<f64> = Vec::new();
-    for p in points {
-        if !dampings.contains(&p.damping) {
-            dampings.push(p.damping);
-        }
-    }
-    dampings
+    dampings_in_order(points)
         .into_iter()
         .map(|d| {
             let mut pts: Vec<(f64, f64)> = points
@@ -276,77 +271,35 @@ pub fn overlay_chart(
     kind_chart(title, &all, kind, axes, unit)
 }
 
-/// `<id>.tripartite.csv`: the coordinates of the tripartite curves, so the plot can be
-/// redrawn elsewhere. Rows in the curves' order (damping, then period); T = 0 (PGA) is
-/// left out as it is from the plot (no frequency, no place on a log axis).
-pub fn tripartite_csv(points: &[SpectrumPoint], unit: LengthUnit) -> String {
-    let l = unit.suffix();
-    let mut s = format!("period_s,frequency_hz,damping,psv_{l}ps,sd_{l},psa_g\n");
-    let mut rows: Vec<&SpectrumPoint> = points.iter().filter(|p| p.period_s > 0.0).collect();
-    let mut dampings: Vec<f64> = Vec::new();
-    for p in points {
-        if !dampings.contains(&p.damping) {
-            dampings.push(p.damping);
-        }
-    }
-    rows.sort_by(|a, b| {
-        let da = dampings.iter().position(|&d| d == a.damping);
-        let db = dampings.iter().position(|&d| d == b.damping);
-        da.cmp(&db).then(a.period_s.total_cmp(&b.period_s))
-    });
-    for p in rows {
-        s.push_str(&format!(
-            "{},{},{},{},{},{}\n",
-            fmt_f64(p.period_s),
-            fmt_f64(1.0 / p.period_s),
-            fmt_f64(p.damping),
-            fmt_f64(unit.from_m(p.psv_mps)),
-            fmt_f64(unit.from_m(p.sd_m)),
-            fmt_f64(p.psa_mps2 / G_MPS2)
-        ));
-    }
-    s
+/// An image as `--plots` asks for it: the SVG document, its PNG rendering, or both.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Image {
+    pub svg: Option<String>,
+    pub png: Option<Vec<u8>>,
 }
 
-/// A record id made safe as a file-name stem (ids come from file names, but a channel
-/// suffix or a user's `--out` should never turn one into a path).
-pub fn file_stem(id: &str) -> String {
-    let s: String = id
-        .chars()
-        .map(|c| {
-            if c == '/' || c == '\\' || c == '\0' {
-                '_'
-            } else {
-                c
-            }
+impl Image {
+    /// `svg` in the formats `format` asks for (PNG rasterized here, with the embedded font).
+    pub fn render(svg: String, format: PlotFormat) -> Result<Image, PlotError> {
+        let png = if format.png() {
+            Some(png::svg_to_png(&svg, png::DEFAULT_SCALE)?)
+        } else {
+            None
+        };
+        Ok(Image {
+            svg: format.svg().then_some(svg),
+            png,
         })
-        .collect();
-    if s.is_empty() || s == "." || s == ".." {
-        format!("record{s}")
-    } else {
-        s
     }
 }
 
-/// Write `svg` to `path_svg` and/or its PNG to the same path with a `.png` extension, as
-/// `format` says, atomically; returns the paths written.
-pub fn write_svg_png(
-    path_svg: &Path,
-    svg: &str,
-    format: PlotFormat,
-) -> Result<Vec<PathBuf>, PlotError> {
-    let mut written = Vec::new();
-    if format.svg() {
-        atomic::write(path_svg, svg.as_bytes())?;
-        written.push(path_svg.to_path_buf());
-    }
-    if format.png() {
-        let path_png = path_svg.with_extension("png");
-        let bytes = png::svg_to_png(svg, png::DEFAULT_SCALE)?;
-        atomic::write(&path_png, &bytes)?;
-        written.push(path_png);
-    }
-    Ok(written)
+/// A record's two plots, rendered.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct RecordPlots {
+    /// PSV on tripartite paper, a curve per damping.
+    pub tripartite: Image,
+    /// PSA against period, a curve per damping.
+    pub spectra: Image,
 }
 
 /// The two charts `compute` draws per record (tripartite, and PSA against period), titled
@@ -374,35 +327,19 @@ pub fn record_charts(
     (tri, spectra)
 }
 
-/// Writes `<id>.tripartite.svg`, `<id>.spectra.svg`, `<id>.tripartite.csv` (+ `.png`
-/// variants for Png/Both; Png alone writes the PNGs instead of the SVGs); nothing for
-/// None. Returns the paths written. Every file is written whole or not at all.
-pub fn write_record_plots(
-    out_dir: &Path,
+/// Render a record's two plots in the formats `opts.format` asks for (`None` for
+/// `--plots none`); `output::RecordPlotFiles` writes them with their coordinates.
+pub fn record_plots(
     label: &RecordLabel,
     points: &[SpectrumPoint],
     opts: &PlotOptions,
-) -> Result<Vec<PathBuf>, PlotError> {
+) -> Result<Option<RecordPlots>, PlotError> {
     if opts.format == PlotFormat::None {
-        return Ok(Vec::new());
+        return Ok(None);
     }
-    let stem = file_stem(&label.id);
     let (tri, spectra) = record_charts(label, points, opts);
-    let mut written = write_svg_png(
-        &out_dir.join(format!("{stem}.tripartite.svg")),
-        &tri.render_svg(),
-        opts.format,
-    )?;
-    written.extend(write_svg_png(
-        &out_dir.join(format!("{stem}.spectra.svg")),
-        &spectra.render_svg(),
-        opts.format,
-    )?);
-    let csv_path = out_dir.join(format!("{stem}.tripartite.csv"));
-    atomic::write(
-        &csv_path,
-        tripartite_csv(points, opts.length_unit).as_bytes(),
-    )?;
-    written.push(csv_path);
-    Ok(written)
+    Ok(Some(RecordPlots {
+        tripartite: Image::render(tri.render_svg(), opts.format)?,
+        spectra: Image::render(spectra.render_svg(), opts.format)?,
+    }))
 }

@@ -6,6 +6,7 @@
 
 pub mod cosmos_v2;
 pub mod csmip_v2;
+pub mod ground;
 pub mod knet;
 pub mod peer_at2;
 pub mod smc;

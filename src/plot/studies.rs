@@ -1,26 +1,95 @@
-//! Plots of the design studies, drawn with the shared chart layer ([`crate::plot::chart`]):
+//! Plots of the design studies, drawn with the shared chart layer ([`super::chart`]):
 //! PSA against period on log–log axes, each record a thin faint line, the geometric mean
 //! with its ±1 σ_ln band, the target (and for ASCE 7 scaling, 90 % of it) and the period
 //! range matched over. Only periods > 0 can sit on a log axis: the T = 0 (PGA) rows are
 //! left out of the drawing (they stay in the CSVs).
 
-use crate::design::DesignSpectrum;
-use crate::output::spectra_csv::SpectraTable;
-use crate::plot::chart::{Axis, Chart, LegendPosition, Style, palette};
-use crate::scale::{ASCE7_16_SUITE_FRACTION, ScaleMethod, Scaling};
-use crate::stats::{Measure, SuiteError, SuiteStats, plot_damping, rows_by_record};
 use std::f64::consts::PI;
 
-use crate::plot::Curve;
-use crate::plot::tripartite::tripartite_svg;
+use super::Curve;
+use super::chart::{Axis, Chart, LegendPosition, Style, palette};
+use super::tripartite::tripartite_svg;
+use crate::design::DesignSpectrum;
+use crate::scale::{ASCE7_16_SUITE_FRACTION, ScaleMethod, Scaling};
+use crate::spectra::{SpectraTable, SpectrumPoint};
+use crate::stats::{Measure, SuiteStats};
 use crate::units::{G_MPS2, LengthUnit};
 
 const WIDTH_PX: f64 = 800.0;
 const HEIGHT_PX: f64 = 600.0;
 const RECORD_COLOR: &str = "#7f7f7f";
 const TARGET_COLOR: &str = "#000000";
-/// The most record lines a suite plot draws.
+/// The most record lines a suite plot draws: a suite of thousands would make an SVG of
+/// hundreds of MB (the statistics use every record).
 pub const MAX_DRAWN_RECORDS: usize = 1000;
+
+/// The damping ratio a suite plot shows: the one closest to 5 % (what design spectra are
+/// stated for), the first such in order.
+pub fn plot_damping(dampings: &[f64]) -> Option<f64> {
+    dampings
+        .iter()
+        .copied()
+        .min_by(|a, b| (a - 0.05).abs().total_cmp(&(b - 0.05).abs()))
+}
+
+/// The record curves a suite plot draws, gathered a record at a time as the statistics
+/// are ([`crate::stats::SuiteAccumulator`]): the PSA (g) of the first
+/// [`MAX_DRAWN_RECORDS`] records at periods > 0, every damping (which one is drawn is
+/// known only once all are seen), and how many records there were.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SuiteCurves {
+    /// Per drawn record: (damping, period_s, psa_g).
+    drawn: Vec<Vec<(f64, f64, f64)>>,
+    n_records: usize,
+}
+
+impl SuiteCurves {
+    pub fn new() -> Self {
+        SuiteCurves::default()
+    }
+
+    pub fn add_record(&mut self, points: &[SpectrumPoint]) {
+        self.n_records += 1;
+        if self.drawn.len() < MAX_DRAWN_RECORDS {
+            self.drawn.push(
+                points
+                    .iter()
+                    .filter(|p| p.period_s > 0.0)
+                    .map(|p| (p.damping, p.period_s, p.psa_mps2 / G_MPS2))
+                    .collect(),
+            );
+        }
+    }
+
+    /// The curves of every record of a table, records in order of first appearance.
+    pub fn from_table(table: &SpectraTable) -> Self {
+        let mut c = SuiteCurves::new();
+        for (_, points) in table.points_by_record() {
+            c.add_record(&points);
+        }
+        c
+    }
+
+    pub fn n_records(&self) -> usize {
+        self.n_records
+    }
+
+    /// The drawn records' (period, PSA g) at `damping`, period ascending.
+    fn at_damping(&self, damping: f64) -> Vec<Vec<(f64, f64)>> {
+        self.drawn
+            .iter()
+            .map(|pts| {
+                let mut v: Vec<(f64, f64)> = pts
+                    .iter()
+                    .filter(|p| p.0 == damping)
+                    .map(|&(_, t, a)| (t, a))
+                    .collect();
+                v.sort_by(|a, b| a.0.total_cmp(&b.0));
+                v
+            })
+            .collect()
+    }
+}
 
 /// What goes on a suite chart besides the records and their statistics.
 struct Extras<'a> {
@@ -36,13 +105,13 @@ struct Extras<'a> {
 /// `suite.svg`: PSA of each record, the geometric mean and its ±1 σ_ln band, and the
 /// target when given, at the damping closest to 5 %.
 pub fn suite_svg(
-    table: &SpectraTable,
+    curves: &SuiteCurves,
     stats: &SuiteStats,
     title: &str,
     target: Option<&DesignSpectrum>,
-) -> Result<String, SuiteError> {
-    Ok(suite_chart(
-        table,
+) -> String {
+    suite_chart(
+        curves,
         stats,
         Extras {
             title: title.to_string(),
@@ -52,22 +121,22 @@ pub fn suite_svg(
             arithmetic_mean: false,
         },
     )
-    .render_svg())
+    .render_svg()
 }
 
 /// `scaled_suite.svg`: the scaled suite against the target (and, for ASCE 7 scaling, 90 %
 /// of it), with the period range marked.
 pub fn scaled_suite_svg(
-    scaled: &SpectraTable,
+    scaled: &SuiteCurves,
     stats: &SuiteStats,
     target: &DesignSpectrum,
     scaling: &Scaling,
-) -> Result<String, SuiteError> {
+) -> String {
     let how = match scaling.method {
         ScaleMethod::Lsq => "least squares in ln PSA, a factor per record",
         ScaleMethod::Asce7 => "ASCE 7-16 §16.2.3.2, one suite factor",
     };
-    Ok(suite_chart(
+    suite_chart(
         scaled,
         stats,
         Extras {
@@ -79,7 +148,7 @@ pub fn scaled_suite_svg(
             arithmetic_mean: scaling.method == ScaleMethod::Asce7,
         },
     )
-    .render_svg())
+    .render_svg()
 }
 
 /// The design spectrum on tripartite paper (PSV against T, with SD and PSA diagonals),
@@ -99,24 +168,11 @@ pub fn design_svg(spectrum: &DesignSpectrum, unit: LengthUnit) -> String {
     tripartite_svg("Design spectrum", &[curve], unit)
 }
 
-fn suite_chart(table: &SpectraTable, stats: &SuiteStats, extras: Extras<'_>) -> Chart {
-    let damping = plot_damping(&table.dampings()).unwrap_or(0.05);
+fn suite_chart(curves: &SuiteCurves, stats: &SuiteStats, extras: Extras<'_>) -> Chart {
+    let damping = plot_damping(&stats.dampings()).unwrap_or(0.05);
     // Records, PSA (g) against period, positive periods only, period ascending.
-    // A suite of thousands would make an SVG of hundreds of MB: draw the first
-    // MAX_DRAWN_RECORDS (the statistics use them all).
-    let by_record = rows_by_record(table);
-    let n_records = by_record.len();
-    let mut records: Vec<Vec<(f64, f64)>> = Vec::new();
-    for (_, idx) in by_record.iter().take(MAX_DRAWN_RECORDS) {
-        let mut pts: Vec<(f64, f64)> = idx
-            .iter()
-            .map(|&i| &table.rows[i].point)
-            .filter(|p| p.damping == damping && p.period_s > 0.0)
-            .map(|p| (p.period_s, p.psa_mps2 / G_MPS2))
-            .collect();
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        records.push(pts);
-    }
+    let n_records = curves.n_records();
+    let records = curves.at_damping(damping);
     let series = stats.series(damping, Measure::Psa);
     let with_ln: Vec<_> = series
         .iter()
@@ -245,11 +301,9 @@ fn min_max(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::spectra_csv::SpectraRow;
     use crate::scale::{PeriodRange, scale, scaled_table};
-    use crate::spectra::SpectrumPoint;
+    use crate::spectra::SpectraRow;
     use crate::stats::suite_statistics;
-    use crate::units::LengthUnit;
 
     fn table() -> SpectraTable {
         let mut rows = Vec::new();
@@ -290,7 +344,7 @@ mod tests {
         let target =
             DesignSpectrum::new("T", vec![0.0, 0.1, 1.0, 3.0], vec![0.4, 0.6, 0.6, 0.2]).unwrap();
         let c = suite_chart(
-            &t,
+            &SuiteCurves::from_table(&t),
             &st,
             Extras {
                 title: "Suite".into(),
@@ -330,10 +384,38 @@ mod tests {
         .unwrap();
         let scaled = scaled_table(&t, &s);
         let st = suite_statistics(&scaled).unwrap();
-        let svg = scaled_suite_svg(&scaled, &st, &target, &s).unwrap();
+        let svg = scaled_suite_svg(&SuiteCurves::from_table(&scaled), &st, &target, &s);
         assert!(svg.contains("90 % of target"), "{svg}");
         assert!(svg.contains("range start"));
         assert!(svg.contains("arithmetic mean"));
+    }
+
+    #[test]
+    fn plot_damping_prefers_five_percent() {
+        assert_eq!(plot_damping(&[0.02, 0.05, 0.1]), Some(0.05));
+        assert_eq!(plot_damping(&[0.02, 0.1]), Some(0.02));
+        assert_eq!(plot_damping(&[]), None);
+    }
+
+    #[test]
+    fn suite_curves_keep_the_first_records_and_count_all() {
+        let t = table();
+        let mut c = SuiteCurves::new();
+        let pts = t.points_by_record()[0].1.clone();
+        for _ in 0..MAX_DRAWN_RECORDS + 5 {
+            c.add_record(&pts);
+        }
+        assert_eq!(c.n_records(), MAX_DRAWN_RECORDS + 5);
+        let drawn = c.at_damping(0.05);
+        assert_eq!(drawn.len(), MAX_DRAWN_RECORDS);
+        // T = 0 left out; record "a" is 0.5 × 0.6/max(T, 0.6) g.
+        let want = [(0.1, 0.5), (1.0, 0.3), (3.0, 0.1)];
+        assert_eq!(drawn[0].len(), want.len());
+        for (&(t, a), (wt, wa)) in drawn[0].iter().zip(want) {
+            assert_eq!(t, wt);
+            assert!((a - wa).abs() < 1e-15, "{a} vs {wa}");
+        }
+        assert!(c.at_damping(0.02).iter().all(|v| v.is_empty()));
     }
 
     #[test]
