@@ -510,37 +510,19 @@ mod tests {
         assert!(PeriodRange::from_t1(-1.0).is_err());
         assert!("foo".parse::<ScaleMethod>().is_err());
         let t = table(vec![record("a", |_| 1.0)]);
+        let err = |lo: f64, hi: f64, damping: Option<f64>| {
+            let range = PeriodRange::new(lo, hi).unwrap();
+            scale(&t, &target(), range, ScaleMethod::Lsq, damping)
+                .unwrap_err()
+                .to_string()
+        };
         // Outside the target's periods (0.1–5 s): refused.
-        let e = scale(
-            &t,
-            &target(),
-            PeriodRange::new(0.05, 1.0).unwrap(),
-            ScaleMethod::Lsq,
-            None,
-        )
-        .unwrap_err()
-        .to_string();
+        let e = err(0.05, 1.0, None);
         assert!(e.contains("not extrapolated"), "{e}");
         // No record period inside the range.
-        let e = scale(
-            &t,
-            &target(),
-            PeriodRange::new(1.1, 1.9).unwrap(),
-            ScaleMethod::Lsq,
-            None,
-        )
-        .unwrap_err()
-        .to_string();
+        let e = err(1.1, 1.9, None);
         assert!(e.contains("no periods in the range"), "{e}");
-        let e = scale(
-            &t,
-            &target(),
-            PeriodRange::new(0.1, 1.0).unwrap(),
-            ScaleMethod::Lsq,
-            Some(0.02),
-        )
-        .unwrap_err()
-        .to_string();
+        let e = err(0.1, 1.0, Some(0.02));
         assert!(e.contains("0.02") && e.contains("0.05"), "{e}");
     }
 

@@ -661,6 +661,15 @@ mod tests {
         ));
     }
 
+    /// The summary of `measure` at 5 % and `period_s`.
+    fn at(s: &SuiteStats, measure: Measure, period_s: f64) -> Summary {
+        s.series(0.05, measure)
+            .into_iter()
+            .find(|r| r.period_s == period_s)
+            .unwrap()
+            .summary
+    }
+
     /// A synthetic record: a decaying sine sweep, different per `k`.
     fn record(k: usize) -> crate::record::Record {
         let dt_s = 0.01;
@@ -749,12 +758,7 @@ mod tests {
                 }
             }
             // PSA at 1 s, 5 %: the mean of the records' own PSA, in g.
-            let psa = direct
-                .series(0.05, Measure::Psa)
-                .into_iter()
-                .find(|r| r.period_s == 1.0)
-                .unwrap()
-                .summary;
+            let psa = at(&direct, Measure::Psa, 1.0);
             let k = grid
                 .oscillators()
                 .position(|o| o.period_s == 1.0 && o.damping == 0.05)
@@ -787,23 +791,10 @@ mod tests {
         );
         assert!(acc.value_bytes() >= values * 8);
         let s = acc.finish().unwrap();
-        let count_at = |t: f64| {
-            s.series(0.05, Measure::Sa)
-                .into_iter()
-                .find(|r| r.period_s == t)
-                .unwrap()
-                .summary
-                .count
-        };
-        assert_eq!(count_at(2.0), 2999);
-        assert_eq!(count_at(1.0), 3000);
+        assert_eq!(at(&s, Measure::Sa, 2.0).count, 2999);
+        assert_eq!(at(&s, Measure::Sa, 1.0).count, 3000);
         // SA of record k is 0.1 + k·1e-4 g: the mean over k = 0..2999 is 0.1 + 0.14995.
-        let sa1 = s
-            .series(0.05, Measure::Sa)
-            .into_iter()
-            .find(|r| r.period_s == 1.0)
-            .unwrap()
-            .summary;
+        let sa1 = at(&s, Measure::Sa, 1.0);
         assert!(close(sa1.mean, 0.1 + 1499.5e-4, 1e-13), "{}", sa1.mean);
         assert!(close(sa1.max, 0.1 + 2999e-4, 1e-15));
     }

@@ -67,6 +67,28 @@ fn read_target(path: &Path) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// The target file at `path` holds exactly `want`'s (period, PSA g) rows, PSA to 1e-12.
+fn assert_target(path: &Path, want: &[(f64, f64)]) {
+    let rows = read_target(path);
+    assert_eq!(rows.len(), want.len(), "{rows:?}");
+    for (&(t, a), &(wt, wa)) in rows.iter().zip(want) {
+        assert_eq!(t, wt);
+        assert!((a - wa).abs() < 1e-12, "PSA({t}) = {a} not {wa}");
+    }
+}
+
+/// `quakespec scale SPECTRA --target TARGET --out OUT`, the method and range to add.
+fn scale(spectra: &Path, target: &Path, out: &Path) -> Command {
+    let mut c = qs();
+    c.arg("scale")
+        .arg(spectra)
+        .arg("--target")
+        .arg(target)
+        .arg("--out")
+        .arg(out);
+    c
+}
+
 fn write_target(dir: &Path) -> std::path::PathBuf {
     let t = dir.join("target.csv");
     qs().args([
@@ -105,20 +127,17 @@ fn design_asce7_writes_the_corner_values() {
     // The tripartite SVG beside it.
     let svg = std::fs::read_to_string(out.with_extension("svg")).unwrap();
     assert!(svg.contains("<svg") && svg.contains("ASCE 7-16"));
-    let rows = read_target(&out);
-    let want = [
-        (0.0, 0.4),
-        (0.12, 1.0),
-        (0.6, 1.0),
-        (1.0, 0.6),
-        (8.0, 0.075),
-        (10.0, 0.048),
-    ];
-    assert_eq!(rows.len(), want.len());
-    for ((t, a), (wt, wa)) in rows.iter().zip(want) {
-        assert_eq!(*t, wt);
-        assert!((a - wa).abs() < 1e-12, "Sa({t}) = {a} not {wa}");
-    }
+    assert_target(
+        &out,
+        &[
+            (0.0, 0.4),
+            (0.12, 1.0),
+            (0.6, 1.0),
+            (1.0, 0.6),
+            (8.0, 0.075),
+            (10.0, 0.048),
+        ],
+    );
 }
 
 #[test]
@@ -148,19 +167,16 @@ fn design_eurocode8_and_newmark_hall_and_file() {
     .assert()
     .success();
     // ag = 1.2·0.25 = 0.3 g, S = 1.15: 0.345 at 0, plateau 0.8625, 0.25875 at TD, 0.0646875 at 4 s.
-    let got = read_target(&ec8);
-    let want = [
-        (0.0, 0.345),
-        (0.2, 0.8625),
-        (0.6, 0.8625),
-        (2.0, 0.25875),
-        (4.0, 0.0646875),
-    ];
-    assert_eq!(got.len(), want.len());
-    for ((t, a), (wt, wa)) in got.iter().zip(want) {
-        assert_eq!(*t, wt);
-        assert!((a - wa).abs() < 1e-12, "Se({t}) = {a} not {wa}");
-    }
+    assert_target(
+        &ec8,
+        &[
+            (0.0, 0.345),
+            (0.2, 0.8625),
+            (0.6, 0.8625),
+            (2.0, 0.25875),
+            (4.0, 0.0646875),
+        ],
+    );
     let nh = dir.path().join("nh.csv");
     qs().args([
         "design",
@@ -178,17 +194,7 @@ fn design_eurocode8_and_newmark_hall_and_file() {
     .success()
     .stdout(predicate::str::contains("Tc = 0.6644 s"));
     // On the constant-acceleration branch PSA = αA·PGA = 4.38 − 1.04 ln 5 = 2.70618 g.
-    let v: f64 = std::fs::read_to_string(&nh)
-        .unwrap()
-        .lines()
-        .nth(1)
-        .unwrap()
-        .split(',')
-        .nth(1)
-        .unwrap()
-        .parse()
-        .unwrap();
-    assert!((v - (4.38 - 1.04 * 5f64.ln())).abs() < 1e-12);
+    assert_target(&nh, &[(0.4, 4.38 - 1.04 * 5f64.ln())]);
     // `file`: read, resample log-log, write.
     let f = dir.path().join("f.csv");
     qs().args(["design", "file"])
@@ -243,13 +249,8 @@ fn scale_ranks_by_misfit_and_recovers_known_factors() {
     let spectra = write_spectra(dir.path());
     let target = write_target(dir.path());
     let out = dir.path().join("scaled");
-    qs().arg("scale")
-        .arg(&spectra)
-        .arg("--target")
-        .arg(&target)
+    scale(&spectra, &target, &out)
         .args(["--period-range", "0.1:2", "--method", "lsq"])
-        .arg("--out")
-        .arg(&out)
         .assert()
         .success();
     let text = std::fs::read_to_string(out.join("scale_factors.csv")).unwrap();
@@ -278,13 +279,8 @@ fn scale_ranks_by_misfit_and_recovers_known_factors() {
 
     // ASCE 7: one factor, and fewer than 11 records is warned about.
     let out7 = dir.path().join("asce7");
-    qs().arg("scale")
-        .arg(&spectra)
-        .arg("--target")
-        .arg(&target)
+    scale(&spectra, &target, &out7)
         .args(["--t1", "1.0", "--method", "asce7"])
-        .arg("--out")
-        .arg(&out7)
         .assert()
         .success()
         .stdout(predicate::str::contains("suite factor"))
@@ -302,59 +298,30 @@ fn scale_ranks_by_misfit_and_recovers_known_factors() {
 fn bad_parameters_exit_2_with_clear_messages() {
     let dir = tempfile::tempdir().unwrap();
     let o = dir.path().join("x.csv");
-    qs().args([
-        "design", "asce7", "--sds", "-1", "--sd1", "0.6", "--tl", "8",
-    ])
-    .arg("--out")
-    .arg(&o)
-    .assert()
-    .code(2)
-    .stderr(predicate::str::contains("SDS = -1").and(predicate::str::contains("positive")));
-    qs().args([
-        "design",
-        "eurocode8",
-        "--type",
-        "1",
-        "--ground",
-        "F",
-        "--ag",
-        "0.2",
-    ])
-    .arg("--out")
-    .arg(&o)
-    .assert()
-    .code(2)
-    .stderr(predicate::str::contains("unknown ground type 'F'"));
-    qs().args([
-        "design",
-        "eurocode8",
-        "--type",
-        "1",
-        "--ground",
-        "B",
-        "--ag",
-        "0.2",
-        "--periods",
-        "1,6",
-    ])
-    .arg("--out")
-    .arg(&o)
-    .assert()
-    .code(2)
-    .stderr(predicate::str::contains("4 s"));
-    qs().args([
-        "design",
-        "newmark-hall",
-        "--pga",
-        "0.5",
-        "--percentile",
-        "70",
-    ])
-    .arg("--out")
-    .arg(&o)
-    .assert()
-    .code(2)
-    .stderr(predicate::str::contains("50 or 84"));
+    let refused = |args: &[&str], needle: &str| {
+        qs().arg("design")
+            .args(args)
+            .arg("--out")
+            .arg(&o)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(needle));
+    };
+    refused(
+        &["asce7", "--sds", "-1", "--sd1", "0.6", "--tl", "8"],
+        "SDS = -1",
+    );
+    refused(
+        &["asce7", "--sds", "-1", "--sd1", "0.6", "--tl", "8"],
+        "positive",
+    );
+    let ec8 = ["eurocode8", "--type", "1", "--ag", "0.2", "--ground"];
+    refused(&[&ec8[..], &["F"]].concat(), "unknown ground type 'F'");
+    refused(&[&ec8[..], &["B", "--periods", "1,6"]].concat(), "4 s");
+    refused(
+        &["newmark-hall", "--pga", "0.5", "--percentile", "70"],
+        "50 or 84",
+    );
     assert!(
         !o.exists(),
         "no file is written when the parameters are bad"
@@ -363,15 +330,9 @@ fn bad_parameters_exit_2_with_clear_messages() {
     let spectra = write_spectra(dir.path());
     let target = write_target(dir.path());
     let run = |extra: &[&str]| {
-        let mut c = qs();
-        c.arg("scale")
-            .arg(&spectra)
-            .arg("--target")
-            .arg(&target)
+        scale(&spectra, &target, &dir.path().join("s"))
             .args(extra)
-            .arg("--out")
-            .arg(dir.path().join("s"));
-        c.assert()
+            .assert()
     };
     run(&["--period-range", "2:1", "--method", "lsq"])
         .code(2)

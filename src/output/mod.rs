@@ -114,6 +114,21 @@ pub(crate) fn csv_writer<W: std::io::Write>(w: W) -> csv::Writer<W> {
         .from_writer(w)
 }
 
+/// A streamed CSV at `path` (a temporary file until [`commit_csv`]), its header written.
+pub(crate) fn create_csv<I, T>(
+    path: &Path,
+    header: I,
+) -> Result<csv::Writer<atomic::AtomicFile>, OutputError>
+where
+    I: IntoIterator<Item = T>,
+    T: AsRef<[u8]>,
+{
+    let mut csv = csv_writer(atomic::AtomicFile::create(path)?);
+    csv.write_record(header)
+        .map_err(|e| OutputError::csv(path, e))?;
+    Ok(csv)
+}
+
 /// Flush a streamed CSV, sync it and rename it into place.
 pub(crate) fn commit_csv(csv: csv::Writer<atomic::AtomicFile>) -> Result<(), OutputError> {
     let file = csv.into_inner().map_err(|e| {

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use super::{Num, OutputError, atomic::AtomicFile, csv_writer};
+use super::{Num, OutputError, atomic::AtomicFile};
 use crate::record::{Record, ground::ground_peaks};
 use crate::units::{G_MPS2, LengthUnit};
 
@@ -29,7 +29,6 @@ pub struct RecordsCsvWriter {
 
 impl RecordsCsvWriter {
     pub fn create(path: &Path, unit: LengthUnit) -> Result<Self, OutputError> {
-        let mut csv = csv_writer(AtomicFile::create(path)?);
         let l = unit.suffix();
         let (pgv, pgd) = (format!("pgv_{l}ps"), format!("pgd_{l}"));
         let header = [
@@ -44,9 +43,10 @@ impl RecordsCsvWriter {
             &pgv,
             &pgd,
         ];
-        csv.write_record(header)
-            .map_err(|e| OutputError::csv(path, e))?;
-        Ok(RecordsCsvWriter { csv, unit })
+        Ok(RecordsCsvWriter {
+            csv: super::create_csv(path, header)?,
+            unit,
+        })
     }
 
     pub fn write_record(&mut self, r: &Record) -> Result<(), OutputError> {

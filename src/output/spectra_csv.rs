@@ -92,11 +92,11 @@ pub struct SpectraCsvWriter {
 
 impl SpectraCsvWriter {
     pub fn create(path: &Path, unit: LengthUnit) -> Result<Self, OutputError> {
-        let mut csv = csv_writer(AtomicFile::create(path)?);
         let header = std::iter::once("record".to_string()).chain(value_columns(unit));
-        csv.write_record(header)
-            .map_err(|e| OutputError::csv(path, e))?;
-        Ok(SpectraCsvWriter { csv, unit })
+        Ok(SpectraCsvWriter {
+            csv: super::create_csv(path, header)?,
+            unit,
+        })
     }
 
     fn path(&self) -> &Path {
