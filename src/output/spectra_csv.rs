@@ -35,8 +35,9 @@ pub struct SpectrumRows {
     unit: LengthUnit,
     /// Every field's text, one after another.
     text: String,
-    /// Where each field ends in `text`, 7 per row.
-    ends: Vec<usize>,
+    /// Where each field ends in `text`, 7 per row (u32: a record's rows are far below
+    /// 4 GB, and this is held for a whole batch of records).
+    ends: Vec<u32>,
 }
 
 const FIELDS: usize = 7;
@@ -56,7 +57,7 @@ impl SpectrumRows {
                 p.psa_mps2 / G_MPS2,
             ] {
                 write!(text, "{v}").expect("writing to a String cannot fail");
-                ends.push(text.len());
+                ends.push(u32::try_from(text.len()).expect("a record's rows under 4 GB"));
             }
         }
         SpectrumRows { unit, text, ends }
@@ -77,8 +78,8 @@ impl SpectrumRows {
     /// The fields of row `k`.
     fn row(&self, k: usize) -> impl Iterator<Item = &[u8]> {
         (k * FIELDS..(k + 1) * FIELDS).map(move |i| {
-            let start = if i == 0 { 0 } else { self.ends[i - 1] };
-            &self.text.as_bytes()[start..self.ends[i]]
+            let start = if i == 0 { 0 } else { self.ends[i - 1] as usize };
+            &self.text.as_bytes()[start..self.ends[i] as usize]
         })
     }
 }
