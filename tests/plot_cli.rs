@@ -114,3 +114,31 @@ fn unknown_record_is_a_usage_error_naming_it() {
         .code(2)
         .stderr(predicate::str::contains("missing.csv"));
 }
+
+/// Issue 8, class 7: an id with a comma is named by giving `--records` once per id; the
+/// comma list still works for ids without commas, and the two combine.
+#[test]
+fn records_option_names_ids_with_commas() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("spectra.csv");
+    let mut w = SpectraCsvWriter::create(&csv, LengthUnit::M).unwrap();
+    for (id, k) in [("RSN1,H1", 1.0), ("RSN1", 0.7), ("H1", 0.5), ("other", 0.2)] {
+        w.write_record(id, &points(k)).unwrap();
+    }
+    w.finish().unwrap();
+    let out = dir.path().join("p.svg");
+    quakespec()
+        .args(["plot", "--records", "RSN1,H1", "--records", "other,H1"])
+        .arg("--out")
+        .arg(&out)
+        .arg(&csv)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("3 record(s)"));
+    let svg = std::fs::read_to_string(&out).unwrap();
+    // "RSN1,H1" is an id of the file: taken whole, not as RSN1 and H1.
+    assert!(svg.contains(">RSN1,H1, ξ = 5%</text>"));
+    assert!(!svg.contains(">RSN1, ξ = 5%</text>"));
+    assert!(svg.contains(">other, ξ = 5%</text>") && svg.contains(">H1, ξ = 5%</text>"));
+    assert_eq!(svg.matches("<polyline").count(), 6);
+}
