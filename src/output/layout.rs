@@ -1,7 +1,8 @@
 //! Where a run's files go: the one place that maps a run folder and record ids to paths.
 //!
 //! ```text
-//! OUT/spectra.csv  records.csv  suite.csv  suite.svg        run-level files, fixed names
+//! OUT/spectra.csv  records.csv  problems.csv  run.json
+//!     suite.csv  suite.svg                                  run-level files, fixed names
 //! OUT/records/<stem>.csv                                    a record's spectra
 //! OUT/plots/<stem>.tripartite.{svg,png,csv}                 its tripartite plot and data
 //! OUT/plots/<stem>.spectra.{svg,png}                        its PSA plot
@@ -28,8 +29,8 @@
 //! case-insensitive one (macOS and Windows by default) they would share them; a layout
 //! that folded case would have to hash nearly every id (most hold capitals), and one that
 //! decided per run would give an id different paths in different runs, shards and
-//! resumes. Ids that differ only by case must be told apart where ids are made unique in
-//! a run (`record::make_ids_unique`).
+//! resumes. Ids that differ only by case are told apart where ids are made unique in a
+//! run ([`crate::run::ids`]: `A` then `a` gives `a~2`).
 
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
@@ -108,6 +109,16 @@ impl RunLayout {
 
     pub fn records_csv(&self) -> PathBuf {
         self.root.join("records.csv")
+    }
+
+    /// `problems.csv`: the inputs that gave no spectra, and why.
+    pub fn problems_csv(&self) -> PathBuf {
+        self.root.join("problems.csv")
+    }
+
+    /// `run.json`: the run's options and progress (resume, merge).
+    pub fn run_json(&self) -> PathBuf {
+        self.root.join("run.json")
     }
 
     pub fn suite_csv(&self) -> PathBuf {

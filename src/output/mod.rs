@@ -1,12 +1,13 @@
 //! Output files. Every file kind has one writer type here, of one of two shapes:
 //!
 //! - streamed, where rows arrive a record at a time and a run may hold 20,000 records:
-//!   [`spectra_csv::SpectraCsvWriter`] and [`records_csv::RecordsCsvWriter`] (`create`,
+//!   [`spectra_csv::SpectraCsvWriter`], [`records_csv::RecordsCsvWriter`] and
+//!   [`problems_csv::ProblemsCsvWriter`] (`create`,
 //!   then a row group per record, then `finish`);
 //! - whole, where the content is at hand: a value borrowing it that implements
 //!   [`WholeFile`] (`write(path)`): [`spectra_csv::RecordCsv`], [`tripartite_csv::TripartiteCsv`],
 //!   [`suite_csv::SuiteCsv`], [`scale_factors_csv::ScaleFactorsCsv`],
-//!   [`target_csv::TargetCsv`], [`image::SvgFile`], [`image::PngFile`].
+//!   [`target_csv::TargetCsv`], [`run_json::RunJson`], [`image::SvgFile`], [`image::PngFile`].
 //!
 //! Either way the file is written to a temporary file in the destination folder and
 //! renamed into place ([`atomic`]), so a crash or a failed record never leaves a
@@ -18,7 +19,9 @@ pub mod atomic;
 pub mod csv_read;
 pub mod image;
 pub mod layout;
+pub mod problems_csv;
 pub mod records_csv;
+pub mod run_json;
 pub mod scale_factors_csv;
 pub mod spectra_csv;
 pub mod suite_csv;
@@ -29,7 +32,9 @@ use std::path::{Path, PathBuf};
 
 pub use image::{PngFile, RecordPlotFiles, SvgFile};
 pub use layout::{RecordFile, RunLayout, record_stem};
+pub use problems_csv::{ProblemStatus, ProblemsCsvWriter};
 pub use records_csv::RecordsCsvWriter;
+pub use run_json::RunJson;
 pub use scale_factors_csv::ScaleFactorsCsv;
 pub use spectra_csv::{RecordCsv, SpectraCsvWriter, SpectrumRows};
 pub use suite_csv::SuiteCsv;
@@ -136,6 +141,19 @@ pub(crate) fn commit_csv(csv: csv::Writer<atomic::AtomicFile>) -> Result<(), Out
         OutputError::io(e.into_inner().get_ref().path(), source)
     })?;
     file.commit()
+}
+
+/// Append raw rows to a streamed CSV.
+pub(crate) fn write_raw(
+    csv: &mut csv::Writer<atomic::AtomicFile>,
+    rows: &[csv::ByteRecord],
+) -> Result<(), OutputError> {
+    for r in rows {
+        if let Err(e) = csv.write_byte_record(r) {
+            return Err(OutputError::csv(csv.get_ref().path(), e));
+        }
+    }
+    Ok(())
 }
 
 /// Serialize `header` then `rows` to `buf`: the body of every serde-row CSV kind.

@@ -70,6 +70,11 @@ impl RecordsCsvWriter {
         Ok(())
     }
 
+    /// Append rows as another run wrote them (resume, merge), byte for byte.
+    pub fn write_raw(&mut self, rows: &[csv::ByteRecord]) -> Result<(), OutputError> {
+        super::write_raw(&mut self.csv, rows)
+    }
+
     /// Flush, sync and rename into place.
     pub fn finish(self) -> Result<(), OutputError> {
         super::commit_csv(self.csv)

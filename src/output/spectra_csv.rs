@@ -126,6 +126,12 @@ impl SpectraCsvWriter {
         Ok(())
     }
 
+    /// Append rows as another run wrote them (resume, merge): byte for byte, since they
+    /// go out through the same csv settings they came in by.
+    pub fn write_raw(&mut self, rows: &[csv::ByteRecord]) -> Result<(), OutputError> {
+        super::write_raw(&mut self.csv, rows)
+    }
+
     /// Flush, sync and rename into place.
     pub fn finish(self) -> Result<(), OutputError> {
         super::commit_csv(self.csv)

@@ -24,7 +24,7 @@ use crate::record::{self, Record};
 pub struct IdPlan {
     /// Unique id of each source: `[input][member]` (plain files have one member).
     source_ids: Vec<Vec<String>>,
-    /// Every source id of the run, for the channel rule.
+    /// Every source id of the run, lower-cased, for the channel rule.
     all: HashSet<String>,
 }
 
@@ -43,7 +43,7 @@ impl IdPlan {
                     .collect()
             })
             .collect();
-        let all = source_ids.iter().flatten().cloned().collect();
+        let all = source_ids.iter().flatten().map(|s| s.to_lowercase()).collect();
         IdPlan { source_ids, all }
     }
 
@@ -70,12 +70,14 @@ impl IdPlan {
                 continue;
             }
             let mut id = format!("{unique}{suffix}");
-            if self.all.contains(&id) {
+            let taken = |s: &str| {
+                let s = s.to_lowercase();
+                self.all.contains(&s) || given.contains_key(&s)
+            };
+            if taken(&id) {
                 // Reserve the source ids so the channel steps past them.
                 let mut k = 2;
-                while self.all.contains(&format!("{id}~{k}"))
-                    || given.contains_key(&format!("{id}~{k}"))
-                {
+                while taken(&format!("{id}~{k}")) {
                     k += 1;
                 }
                 id = format!("{id}~{k}");
@@ -85,9 +87,12 @@ impl IdPlan {
     }
 }
 
-/// A repeated id gets `~2`, `~3`, ... in order, never one already taken.
+/// A repeated id gets `~2`, `~3`, ... in order, never one already taken. Ids equal but for
+/// case count as repeats (`A` then `a` gives `a~2`): their per-record files would meet on
+/// a case-insensitive file system (macOS, Windows), where a run folder may be read.
 fn make_unique(seen: &mut HashMap<String, usize>, id: &str) -> String {
-    let mut n = *seen.get(id).unwrap_or(&0);
+    let key = id.to_lowercase();
+    let mut n = *seen.get(&key).unwrap_or(&0);
     let out = loop {
         n += 1;
         let candidate = if n == 1 {
@@ -95,12 +100,12 @@ fn make_unique(seen: &mut HashMap<String, usize>, id: &str) -> String {
         } else {
             format!("{id}~{n}")
         };
-        if n == 1 || !seen.contains_key(&candidate) {
+        if n == 1 || !seen.contains_key(&candidate.to_lowercase()) {
             break candidate;
         }
     };
-    seen.insert(id.to_string(), n);
-    seen.entry(out.clone()).or_insert(1);
+    seen.insert(key, n);
+    seen.entry(out.to_lowercase()).or_insert(1);
     out
 }
 
@@ -141,6 +146,8 @@ mod tests {
         assert_eq!(plan.source_id(2, 1), Some("y"));
         // A file really named x~2 does not take the id a repeat already has.
         assert_ne!(plan.source_id(3, 0), Some("x~2"));
+        let case = IdPlan::new(&names(&[&["A.AT2"], &["a.AT2"]]));
+        assert_eq!(case.source_id(1, 0), Some("a~2"));
         let all: HashSet<_> = plan.source_ids.iter().flatten().collect();
         assert_eq!(all.len(), 5);
     }

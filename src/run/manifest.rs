@@ -1,17 +1,11 @@
-//! `run.json`: what a compute run was asked to do and how far it got, kept in its output
-//! folder. `compute --resume` reads it to continue the same run (refusing, naming the
+//! `run.json`'s content: what a compute run was asked to do and how far it got, kept in
+//! its output folder (written and read by [`crate::output::run_json`]). `compute --resume` reads it to continue the same run (refusing, naming the
 //! options, when they differ); `merge` reads every shard's to check they are the shards of
 //! one run and to interleave their records in the whole run's order.
-
-use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 use super::shard::Shard;
-use crate::output::{OutputError, atomic};
-
-/// The manifest's file name in an output folder.
-pub const MANIFEST_FILE: &str = "run.json";
 
 /// The options that decide what a run writes. Two runs with equal settings over the same
 /// inputs write the same files (the backend and batch size change timings, not results,
@@ -107,58 +101,21 @@ pub struct Manifest {
     pub failed_sources: Vec<String>,
 }
 
-impl Manifest {
-    pub fn path(dir: &Path) -> PathBuf {
-        dir.join(MANIFEST_FILE)
-    }
-
-    /// Read `DIR/run.json`; `Ok(None)` when the folder has none.
-    pub fn read(dir: &Path) -> Result<Option<Manifest>, OutputError> {
-        let path = Self::path(dir);
-        let text = match std::fs::read_to_string(&path) {
-            Ok(t) => t,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(e) => return Err(OutputError::io(&path, e)),
-        };
-        serde_json::from_str(&text)
-            .map(Some)
-            .map_err(|e| OutputError::Parse {
-                path,
-                line: e.line(),
-                message: format!(
-                    "{e}: not a run.json this quakespec can read (written by quakespec {}?)",
-                    text.split("\"quakespec\"")
-                        .nth(1)
-                        .and_then(|r| r.split('"').nth(1))
-                        .unwrap_or("unknown")
-                ),
-            })
-    }
-
-    /// Write `DIR/run.json` atomically.
-    pub fn write(&self, dir: &Path) -> Result<(), OutputError> {
-        let mut text = serde_json::to_string_pretty(self).expect("a manifest serializes");
-        text.push('\n');
-        atomic::write(&Self::path(dir), text.as_bytes())
-    }
-}
-
-/// A digest of a run's sorted input paths: FNV-1a, 64 bits (Fowler, Noll & Vo), stable
-/// across platforms and Rust versions, unlike `std`'s hasher. It only tells shard folders
-/// of different runs apart; it is not a security measure.
+/// A digest of a run's input paths in order: the first 64 bits of the SHA-256 of the
+/// paths, each ended by a newline (the hash [`crate::output::layout::stable_hash_hex`] uses,
+/// stable across platforms and Rust versions). It tells shard folders of different runs
+/// apart; it is not a security measure.
 pub fn digest_paths<'a>(paths: impl IntoIterator<Item = &'a str>) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut joined = String::new();
     for p in paths {
-        for b in p.bytes().chain(std::iter::once(b'\n')) {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
+        joined.push_str(p);
+        joined.push('\n');
     }
-    format!("{h:016x}")
+    crate::output::layout::stable_hash_hex(&joined)
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     fn settings() -> Settings {
@@ -179,11 +136,8 @@ mod tests {
         }
     }
 
-    #[test]
-    fn manifest_round_trips_and_differences_are_named() {
-        let dir = tempfile::tempdir().unwrap();
-        assert_eq!(Manifest::read(dir.path()).unwrap(), None);
-        let m = Manifest {
+    pub(crate) fn manifest() -> Manifest {
+        Manifest {
             quakespec: "0.1.0".into(),
             status: Status::Interrupted,
             settings: settings(),
@@ -197,9 +151,12 @@ mod tests {
                 id: "x".into(),
             }],
             failed_sources: vec!["b".into()],
-        };
-        m.write(dir.path()).unwrap();
-        assert_eq!(Manifest::read(dir.path()).unwrap(), Some(m.clone()));
+        }
+    }
+
+    #[test]
+    fn differences_are_named() {
+        let m = manifest();
         let mut other = settings();
         other.dampings = vec![0.02];
         other.periods_s.push(3.0);
@@ -217,27 +174,11 @@ mod tests {
     }
 
     #[test]
-    fn digest_is_fnv1a_and_order_sensitive() {
-        // FNV-1a 64 of "a\n": the published offset basis and prime, computed by hand.
-        let mut h: u64 = 0xcbf29ce484222325;
-        for b in b"a\n" {
-            h = (h ^ u64::from(*b)).wrapping_mul(0x100000001b3);
-        }
-        assert_eq!(digest_paths(["a"]), format!("{h:016x}"));
+    fn digest_is_order_sensitive() {
+        // SHA-256("a\n") = 87428fc522803d31065e7bce3cf03fe475096631e5e07bbd7a0fde60c4cf25c7.
+        assert_eq!(digest_paths(["a"]), "87428fc522803d31");
         assert_ne!(digest_paths(["a", "b"]), digest_paths(["b", "a"]));
         // The separator keeps ["ab"] and ["a", "b"] apart.
         assert_ne!(digest_paths(["ab"]), digest_paths(["a", "b"]));
-    }
-
-    #[test]
-    fn a_foreign_run_json_is_refused_with_its_version() {
-        let dir = tempfile::tempdir().unwrap();
-        std::fs::write(
-            dir.path().join("run.json"),
-            "{\"quakespec\": \"9.0\", \"x\": 1}",
-        )
-        .unwrap();
-        let e = Manifest::read(dir.path()).unwrap_err().to_string();
-        assert!(e.contains("9.0") && e.contains("run.json"), "{e}");
     }
 }

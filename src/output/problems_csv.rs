@@ -1,0 +1,84 @@
+//! `problems.csv`: every input a run could not compute, and why, a row each:
+//! `source,status,problem`. A 20,000-file run is read unattended; this is the list to work
+//! through afterwards (the same lines went to stderr as they happened).
+//!
+//! `status` is `failed` (a record file that could not be read or computed: the run's exit
+//! code is 1), `not_a_record` (a file in a folder or archive that is plainly not an
+//! acceleration record: counted, not a failure) or `duplicate` (a file reached twice,
+//! computed once).
+
+use std::path::Path;
+
+use super::{OutputError, atomic::AtomicFile};
+
+/// What became of a source that gave no spectra.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ProblemStatus {
+    Failed,
+    NotARecord,
+    Duplicate,
+}
+
+impl ProblemStatus {
+    pub fn name(self) -> &'static str {
+        match self {
+            ProblemStatus::Failed => "failed",
+            ProblemStatus::NotARecord => "not_a_record",
+            ProblemStatus::Duplicate => "duplicate",
+        }
+    }
+}
+
+/// Streams `problems.csv`; renamed into place on `finish`.
+pub struct ProblemsCsvWriter {
+    csv: csv::Writer<AtomicFile>,
+}
+
+impl ProblemsCsvWriter {
+    pub fn create(path: &Path) -> Result<Self, OutputError> {
+        Ok(ProblemsCsvWriter {
+            csv: super::create_csv(path, ["source", "status", "problem"])?,
+        })
+    }
+
+    pub fn write(
+        &mut self,
+        source: &str,
+        status: ProblemStatus,
+        problem: &str,
+    ) -> Result<(), OutputError> {
+        self.write_raw(&csv::ByteRecord::from(vec![source, status.name(), problem]))
+    }
+
+    /// Append a row as another run wrote it (resume, merge).
+    pub fn write_raw(&mut self, row: &csv::ByteRecord) -> Result<(), OutputError> {
+        if let Err(e) = self.csv.write_byte_record(row) {
+            return Err(OutputError::csv(self.csv.get_ref().path(), e));
+        }
+        Ok(())
+    }
+
+    pub fn finish(self) -> Result<(), OutputError> {
+        super::commit_csv(self.csv)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn problems_quote_what_needs_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("problems.csv");
+        let mut w = ProblemsCsvWriter::create(&p).unwrap();
+        w.write("a.AT2", ProblemStatus::Failed, "a.AT2:4: NPTS, DT: bad")
+            .unwrap();
+        w.write("README", ProblemStatus::NotARecord, "prose").unwrap();
+        w.finish().unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&p).unwrap(),
+            "source,status,problem\na.AT2,failed,\"a.AT2:4: NPTS, DT: bad\"\nREADME,not_a_record,prose\n"
+        );
+    }
+}
