@@ -74,7 +74,8 @@ mod tests {
         let mut w = ProblemsCsvWriter::create(&p).unwrap();
         w.write("a.AT2", ProblemStatus::Failed, "a.AT2:4: NPTS, DT: bad")
             .unwrap();
-        w.write("README", ProblemStatus::NotARecord, "prose").unwrap();
+        w.write("README", ProblemStatus::NotARecord, "prose")
+            .unwrap();
         w.finish().unwrap();
         assert_eq!(
             std::fs::read_to_string(&p).unwrap(),

@@ -157,6 +157,54 @@ impl WholeFile for RecordCsv<'_> {
 /// Read a `spectra.csv` written by quakespec (any `--length-unit`); the length unit is
 /// taken from the `sd_<L>` column name.
 pub fn read(path: &Path) -> Result<SpectraTable, OutputError> {
+    let mut rows = Vec::new();
+    let length_unit = for_each_row(path, |record, point| {
+        rows.push(SpectraRow {
+            record: record.to_string(),
+            point,
+        })
+    })?;
+    Ok(SpectraTable { length_unit, rows })
+}
+
+/// Stream a `spectra.csv` a record at a time (its consecutive rows), in SI units, without
+/// holding the file: `merge` recomputes a 20,000-record suite's statistics this way.
+/// Returns the file's length unit.
+pub fn for_each_record(
+    path: &Path,
+    mut each: impl FnMut(&str, &[SpectrumPoint]) -> Result<(), OutputError>,
+) -> Result<LengthUnit, OutputError> {
+    let mut current: Option<(String, Vec<SpectrumPoint>)> = None;
+    let mut failed = None;
+    let unit = for_each_row(path, |record, point| {
+        if failed.is_some() {
+            return;
+        }
+        match &mut current {
+            Some((id, points)) if id == record => points.push(point),
+            _ => {
+                if let Some((id, points)) = current.replace((record.to_string(), vec![point]))
+                    && let Err(e) = each(&id, &points)
+                {
+                    failed = Some(e);
+                }
+            }
+        }
+    })?;
+    if let Some(e) = failed {
+        return Err(e);
+    }
+    if let Some((id, points)) = current {
+        each(&id, &points)?;
+    }
+    Ok(unit)
+}
+
+/// The reading skeleton of both: header checked, each row parsed back to SI units.
+fn for_each_row(
+    path: &Path,
+    mut each: impl FnMut(&str, SpectrumPoint),
+) -> Result<LengthUnit, OutputError> {
     let mut r = CsvTableReader::open(path, "a spectra.csv header")?;
     let unit = r
         .header()
@@ -172,16 +220,15 @@ pub fn read(path: &Path) -> Result<SpectraTable, OutputError> {
         &want,
         " (is this a quakespec spectra.csv? <L> in sd_<L>, sv_<L>ps, psv_<L>ps is m, cm, mm, in or ft)",
     )?;
-    let mut rows = Vec::new();
     while let Some(row) = r.next_row()? {
         row.expect_columns()?;
         let mut v = [0.0_f64; FIELDS];
         for (k, slot) in v.iter_mut().enumerate() {
             *slot = row.number(k + 1)?;
         }
-        rows.push(SpectraRow {
-            record: row.field(0).to_string(),
-            point: SpectrumPoint {
+        each(
+            row.field(0),
+            SpectrumPoint {
                 damping: v[0],
                 period_s: v[1],
                 sd_m: unit.to_m(v[2]),
@@ -190,12 +237,9 @@ pub fn read(path: &Path) -> Result<SpectraTable, OutputError> {
                 psv_mps: unit.to_m(v[5]),
                 psa_mps2: v[6] * G_MPS2,
             },
-        });
+        );
     }
-    Ok(SpectraTable {
-        length_unit: unit,
-        rows,
-    })
+    Ok(unit)
 }
 
 #[cfg(test)]

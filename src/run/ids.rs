@@ -43,7 +43,11 @@ impl IdPlan {
                     .collect()
             })
             .collect();
-        let all = source_ids.iter().flatten().map(|s| s.to_lowercase()).collect();
+        let all = source_ids
+            .iter()
+            .flatten()
+            .map(|s| s.to_lowercase())
+            .collect();
         IdPlan { source_ids, all }
     }
 

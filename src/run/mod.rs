@@ -6,5 +6,7 @@
 pub mod ids;
 pub mod interrupt;
 pub mod manifest;
+pub mod merge;
 pub mod rows;
 pub mod shard;
+pub mod suite;

@@ -1,0 +1,277 @@
+//! `quakespec merge`: shard folders joined into what one unsharded run would have written.
+//!
+//! spectra.csv and records.csv come out byte for byte as the unsharded run writes them: the
+//! shards' rows are taken back unparsed ([`super::rows`]) and interleaved in the whole
+//! run's input order, which each shard's run.json records (every record's input index).
+//! problems.csv is joined in shard order. Per-record files and plots are moved in (last,
+//! after the tidy files are committed, so a merge that fails part way can run again).
+//! Suite statistics, when the run asked for them, are recomputed from the merged rows, as
+//! percentiles need every record's value.
+
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+
+use super::manifest::{Manifest, Status};
+use super::rows::RecordRows;
+use super::shard::Shard;
+use super::suite::{SuiteBuilder, SuiteOutputError};
+use crate::output::{
+    OutputError, ProblemsCsvWriter, RecordsCsvWriter, RunJson, RunLayout, SpectraCsvWriter,
+    WholeFile, spectra_csv,
+};
+use crate::units::LengthUnit;
+
+/// Why shard folders could not be merged.
+#[derive(Debug, thiserror::Error)]
+pub enum MergeError {
+    #[error("{0}: no run.json: not a folder written by `quakespec compute --shard`")]
+    NotARun(PathBuf),
+    #[error(
+        "{dir}: shard {shard} has not finished (run.json says {status}): resume it with the same command and --resume, then merge"
+    )]
+    Unfinished {
+        dir: PathBuf,
+        shard: Shard,
+        status: String,
+    },
+    #[error("{dir} is not a shard of the same run as {first}: {why}")]
+    OtherRun {
+        dir: PathBuf,
+        first: PathBuf,
+        why: String,
+    },
+    #[error("shard {index}/{count} is given twice: {a} and {b}")]
+    Repeated {
+        index: usize,
+        count: usize,
+        a: PathBuf,
+        b: PathBuf,
+    },
+    #[error("shards missing: {missing} of {count} (give every shard folder of the run)")]
+    Missing { missing: String, count: usize },
+    #[error("the output folder {0} is one of the shards: give another --out")]
+    OutIsAShard(PathBuf),
+    #[error("record id '{0}' comes from two shards: these folders were not written by one run")]
+    DuplicateId(String),
+    #[error("{path}: cannot move into {to}: {source}")]
+    Move {
+        path: PathBuf,
+        to: PathBuf,
+        source: std::io::Error,
+    },
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    #[error(transparent)]
+    Suite(#[from] SuiteOutputError),
+}
+
+/// What was merged.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MergeReport {
+    pub shards: usize,
+    pub records: usize,
+    pub failed_sources: usize,
+    pub moved_files: usize,
+}
+
+/// Merge the shard folders `dirs` into `out`.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, MergeError> {
+    let shards = read_shards(dirs, out)?;
+    let first = &shards[0].1;
+    let layout = RunLayout::new(out);
+    let unit: LengthUnit = first.settings.length_unit.parse().unwrap_or(LengthUnit::M);
+
+    // The whole run's order: by input index, and in a shard's own order within an input
+    // (an input's records all sit in one shard).
+    let mut order: Vec<(usize, usize, usize)> = Vec::new(); // (input, shard, position)
+    for (s, (_, m)) in shards.iter().enumerate() {
+        order.extend(m.written.iter().enumerate().map(|(p, w)| (w.input, s, p)));
+    }
+    order.sort_unstable();
+    let mut ids = HashSet::new();
+    for &(_, s, p) in &order {
+        let id = &shards[s].1.written[p].id;
+        if !ids.insert(id.as_str()) {
+            return Err(MergeError::DuplicateId(id.clone()));
+        }
+    }
+
+    std::fs::create_dir_all(out).map_err(|e| OutputError::io(out, e))?;
+    let mut spectra_in = Vec::new();
+    let mut records_in = Vec::new();
+    for (dir, _) in &shards {
+        let l = RunLayout::new(dir);
+        spectra_in.push(RecordRows::open(&l.spectra_csv())?);
+        records_in.push(RecordRows::open(&l.records_csv())?);
+    }
+    let mut spectra_out = SpectraCsvWriter::create(&layout.spectra_csv(), unit)?;
+    let mut records_out = RecordsCsvWriter::create(&layout.records_csv(), unit)?;
+    let mut written = Vec::with_capacity(order.len());
+    for &(_, s, p) in &order {
+        let w = &shards[s].1.written[p];
+        spectra_out.write_raw(&spectra_in[s].take(&w.id)?)?;
+        records_out.write_raw(&records_in[s].take(&w.id)?)?;
+        written.push(w.clone());
+    }
+    spectra_out.finish()?;
+    records_out.finish()?;
+
+    let mut problems = ProblemsCsvWriter::create(&layout.problems_csv())?;
+    for (dir, _) in &shards {
+        let mut rows = RecordRows::open(&RunLayout::new(dir).problems_csv())?;
+        while let Some((_, rs)) = rows.next_record()? {
+            for r in &rs {
+                problems.write_raw(r)?;
+            }
+        }
+    }
+    problems.finish()?;
+
+    if first.settings.suite {
+        let mut suite = SuiteBuilder::new(unit);
+        spectra_csv::for_each_record(&layout.spectra_csv(), |id, points| {
+            suite.add(id, points).map_err(|e| OutputError::Parse {
+                path: layout.spectra_csv(),
+                line: 0,
+                message: e.to_string(),
+            })
+        })?;
+        suite.write(&layout)?;
+    }
+
+    let mut backends: Vec<String> = Vec::new();
+    for (_, m) in &shards {
+        if !backends.contains(&m.backend) {
+            backends.push(m.backend.clone());
+        }
+    }
+    let merged = Manifest {
+        quakespec: env!("CARGO_PKG_VERSION").into(),
+        status: Status::Complete,
+        settings: first.settings.clone(),
+        shard: Shard::WHOLE,
+        run_inputs: first.run_inputs,
+        run_digest: first.run_digest.clone(),
+        backend: backends.join("; "),
+        written,
+        failed_sources: shards
+            .iter()
+            .flat_map(|(_, m)| m.failed_sources.iter().cloned())
+            .collect(),
+    };
+    let mut moved_files = 0;
+    for (dir, _) in &shards {
+        let l = RunLayout::new(dir);
+        for (from, to) in [
+            (l.records_dir(), layout.records_dir()),
+            (l.plots_dir(), layout.plots_dir()),
+        ] {
+            moved_files += move_files(&from, &to)?;
+        }
+    }
+    RunJson(&merged).write(&layout.run_json())?;
+    Ok(MergeReport {
+        shards: shards.len(),
+        records: merged.written.len(),
+        failed_sources: merged.failed_sources.len(),
+        moved_files,
+    })
+}
+
+/// The shards' manifests, checked to be every shard of one finished run, in shard order.
+fn read_shards(dirs: &[PathBuf], out: &Path) -> Result<Vec<(PathBuf, Manifest)>, MergeError> {
+    let same_dir = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    let mut shards: Vec<(PathBuf, Manifest)> = Vec::new();
+    for dir in dirs {
+        if same_dir(dir, out) {
+            return Err(MergeError::OutIsAShard(out.to_path_buf()));
+        }
+        let m = RunJson::read(&RunLayout::new(dir).run_json())?
+            .ok_or_else(|| MergeError::NotARun(dir.clone()))?;
+        if m.status != Status::Complete {
+            return Err(MergeError::Unfinished {
+                dir: dir.clone(),
+                shard: m.shard,
+                status: format!("{:?}", m.status).to_lowercase(),
+            });
+        }
+        if let Some((first_dir, first)) = shards.first() {
+            let other = |why: String| MergeError::OtherRun {
+                dir: dir.clone(),
+                first: first_dir.clone(),
+                why,
+            };
+            let diff = m.settings.differences(&first.settings);
+            if !diff.is_empty() {
+                return Err(other(format!("options differ ({})", diff.join("; "))));
+            }
+            if m.shard.count != first.shard.count {
+                return Err(other(format!(
+                    "it is one of {} shards, not {}",
+                    m.shard.count, first.shard.count
+                )));
+            }
+            if (m.run_inputs, &m.run_digest) != (first.run_inputs, &first.run_digest) {
+                return Err(other(format!(
+                    "its inputs differ ({} files, digest {}, against {} files, digest {})",
+                    m.run_inputs, m.run_digest, first.run_inputs, first.run_digest
+                )));
+            }
+        }
+        if let Some((d, _)) = shards.iter().find(|(_, s)| s.shard.index == m.shard.index) {
+            return Err(MergeError::Repeated {
+                index: m.shard.index,
+                count: m.shard.count,
+                a: d.clone(),
+                b: dir.clone(),
+            });
+        }
+        shards.push((dir.clone(), m));
+    }
+    let Some(count) = shards.first().map(|(_, m)| m.shard.count) else {
+        return Err(MergeError::Missing {
+            missing: "all".into(),
+            count: 0,
+        });
+    };
+    let missing: Vec<String> = (0..count)
+        .filter(|i| !shards.iter().any(|(_, m)| m.shard.index == *i))
+        .map(|i| format!("{i}/{count}"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(MergeError::Missing {
+            missing: missing.join(", "),
+            count,
+        });
+    }
+    shards.sort_by_key(|(_, m)| m.shard.index);
+    Ok(shards)
+}
+
+/// Move every file of folder `from` into `to` (renamed; copied where the two are on
+/// different file systems). A missing `from` moves nothing: a merge run again after its
+/// files moved.
+fn move_files(from: &Path, to: &Path) -> Result<usize, MergeError> {
+    let Ok(entries) = std::fs::read_dir(from) else {
+        return Ok(0);
+    };
+    std::fs::create_dir_all(to).map_err(|e| OutputError::io(to, e))?;
+    let mut n = 0;
+    for e in entries {
+        let e = e.map_err(|e| OutputError::io(from, e))?;
+        let (src, dst) = (e.path(), to.join(e.file_name()));
+        let moved = std::fs::rename(&src, &dst)
+            .or_else(|_| std::fs::copy(&src, &dst).and_then(|_| std::fs::remove_file(&src)));
+        moved.map_err(|source| MergeError::Move {
+            path: src.clone(),
+            to: to.to_path_buf(),
+            source,
+        })?;
+        n += 1;
+    }
+    let _ = std::fs::remove_dir(from);
+    Ok(n)
+}
