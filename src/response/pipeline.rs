@@ -78,7 +78,8 @@ pub fn plan_batches(weights: &[u64], bounds: BatchBounds) -> Vec<std::ops::Range
     out
 }
 
-/// One batch read: each item's index and what reading it gave.
+/// One batch read: each result's item index and what reading gave. An item may give
+/// several results (an archive gives one per member) or none.
 pub type ReadBatch<T> = Vec<(usize, Result<T, Panicked>)>;
 
 /// Batches read on a background thread, one ahead of the consumer.
@@ -88,18 +89,25 @@ pub struct ReadAhead<T> {
 }
 
 impl<T: Send + 'static> ReadAhead<T> {
-    /// Read `items` in the batches `plan_batches(weights, bounds)` gives. Reading stops
-    /// early once `stop` is raised (the batch being read is dropped).
-    pub fn start<I, F>(
+    /// Read `items` in the batches `plan_batches(weights, bounds)` gives. `read(item, emit)`
+    /// passes each result of an item to `emit`, in order. The items of a batch are read in
+    /// parallel; an item alone in its batch (heavier than `bounds.weight`: give an archive
+    /// the weight `u64::MAX`) is read as a stream, its results sent on in batches of
+    /// `bounds.items` results or `bounds.weight` of `weight_of(result)`, so an archive of
+    /// 20,000 records is never all in memory. Reading stops early once `stop` is raised
+    /// (what is being read is dropped).
+    pub fn start<I, F, W>(
         items: Vec<I>,
         weights: &[u64],
         bounds: BatchBounds,
         stop: Interrupt,
         read: F,
+        weight_of: W,
     ) -> Self
     where
         I: Sync + Send + 'static,
-        F: Fn(&I) -> T + Sync + Send + 'static,
+        F: Fn(&I, &mut dyn FnMut(T)) + Sync + Send + 'static,
+        W: Fn(&T) -> u64 + Send + 'static,
     {
         let ranges = plan_batches(weights, bounds);
         let (tx, rx) = mpsc::sync_channel::<ReadBatch<T>>(1);
@@ -108,10 +116,31 @@ impl<T: Send + 'static> ReadAhead<T> {
                 if stop.raised() {
                     return;
                 }
+                if range.len() == 1 {
+                    if !stream_one(
+                        &items[range.start],
+                        range.start,
+                        &read,
+                        &weight_of,
+                        bounds,
+                        &stop,
+                        &tx,
+                    ) {
+                        return;
+                    }
+                    continue;
+                }
                 let batch: ReadBatch<T> = items[range.clone()]
                     .par_iter()
                     .zip(range)
-                    .map(|(item, i)| (i, catch(|| read(item))))
+                    .flat_map_iter(|(item, i)| {
+                        let mut got = Vec::new();
+                        let res = catch(|| read(item, &mut |t| got.push(t)));
+                        got.into_iter()
+                            .map(Ok)
+                            .chain(res.err().map(Err))
+                            .map(move |r| (i, r))
+                    })
                     .collect();
                 if stop.raised() || tx.send(batch).is_err() {
                     return;
@@ -123,6 +152,43 @@ impl<T: Send + 'static> ReadAhead<T> {
             thread: Some(thread),
         }
     }
+}
+
+/// Read one item as a stream, sending its results on in bounded batches. `false` when the
+/// reading should stop (interrupted, or the consumer hung up).
+fn stream_one<I, T, F, W>(
+    item: &I,
+    i: usize,
+    read: &F,
+    weight_of: &W,
+    bounds: BatchBounds,
+    stop: &Interrupt,
+    tx: &mpsc::SyncSender<ReadBatch<T>>,
+) -> bool
+where
+    F: Fn(&I, &mut dyn FnMut(T)),
+    W: Fn(&T) -> u64,
+{
+    let mut batch: ReadBatch<T> = Vec::new();
+    let mut weight = 0_u64;
+    let mut open = true;
+    let res = catch(|| {
+        read(item, &mut |t| {
+            if !open {
+                return;
+            }
+            weight = weight.saturating_add(weight_of(&t));
+            batch.push((i, Ok(t)));
+            if batch.len() >= bounds.items.max(1) || weight >= bounds.weight {
+                weight = 0;
+                open = !stop.raised() && tx.send(std::mem::take(&mut batch)).is_ok();
+            }
+        })
+    });
+    if let Err(p) = res {
+        batch.push((i, Err(p)));
+    }
+    open && !stop.raised() && (batch.is_empty() || tx.send(batch).is_ok())
 }
 
 impl<T> Iterator for ReadAhead<T> {
@@ -189,15 +255,21 @@ mod tests {
             items: 4,
             weight: u64::MAX,
         };
-        let got: Vec<(usize, Result<u32, Panicked>)> =
-            ReadAhead::start(items, &weights, bounds, Interrupt::none(), |&i| {
+        let got: Vec<(usize, Result<u32, Panicked>)> = ReadAhead::start(
+            items,
+            &weights,
+            bounds,
+            Interrupt::none(),
+            |&i, emit| {
                 if i == 7 {
                     panic!("bad item {i}");
                 }
-                i * 10
-            })
-            .flatten()
-            .collect();
+                emit(i * 10)
+            },
+            |_| 1,
+        )
+        .flatten()
+        .collect();
         assert_eq!(got.len(), 25);
         for (k, (i, r)) in got.iter().enumerate() {
             assert_eq!(*i, k);
@@ -220,11 +292,55 @@ mod tests {
             items: 10,
             weight: u64::MAX,
         };
-        let mut ahead = ReadAhead::start(items, &weights, bounds, stop.clone(), |&i| i);
+        let mut ahead = ReadAhead::start(
+            items,
+            &weights,
+            bounds,
+            stop.clone(),
+            |&i, emit| emit(i),
+            |_| 1,
+        );
         assert_eq!(ahead.next().unwrap().len(), 10);
         stop.raise(2);
         // At most the batch already queued and the one being read arrive.
         assert!(ahead.by_ref().count() <= 2);
+    }
+
+    /// An item heavier than the bound (an archive) is read as a stream: its results arrive
+    /// in batches of the bound, and a panic part way keeps what came before.
+    #[test]
+    fn a_heavy_item_streams_in_bounded_batches() {
+        let items = vec![3_u32, 25, 4];
+        let weights = vec![1, u64::MAX, 1];
+        let bounds = BatchBounds {
+            items: 10,
+            weight: 1000,
+        };
+        let batches: Vec<ReadBatch<u32>> = ReadAhead::start(
+            items,
+            &weights,
+            bounds,
+            Interrupt::none(),
+            |&n, emit| {
+                for k in 0..n {
+                    if k == 22 {
+                        panic!("member 22 is broken");
+                    }
+                    emit(k)
+                }
+            },
+            |_| 1,
+        )
+        .collect();
+        let sizes: Vec<usize> = batches.iter().map(Vec::len).collect();
+        // [3] alone before the heavy item, 22 results of it in 10 + 10 + (2 + the panic),
+        // then [4].
+        assert_eq!(sizes, vec![3, 10, 10, 3, 4]);
+        let heavy: Vec<&(usize, Result<u32, Panicked>)> =
+            batches.iter().flatten().filter(|(i, _)| *i == 1).collect();
+        assert_eq!(heavy.len(), 23);
+        assert!(matches!(&heavy[22].1, Err(p) if p.0.contains("member 22")));
+        assert_eq!(heavy[21].1, Ok(21));
     }
 
     struct PanicsOn(&'static str);
