@@ -227,7 +227,7 @@ fn read(file: &str) -> Vec<Record> {
     let path = records_dir().join(file);
     match read_file(&path, &ReadOptions::default()) {
         FileOutcome::Records(r) => r,
-        FileOutcome::Unrecognized => panic!("{file}: not recognized"),
+        FileOutcome::NotRecord { reason } => panic!("{file}: {reason}"),
         FileOutcome::Failed(e) => panic!("{file}: {e}"),
     }
 }
@@ -422,11 +422,11 @@ fn non_record_is_unrecognized_and_empty_is_failed() {
     std::fs::write(&notes, "Shopping list\neggs, 12\nmilk\n").unwrap();
     assert!(matches!(
         read_file(&notes, &ReadOptions::default()),
-        FileOutcome::Unrecognized
+        FileOutcome::NotRecord { .. }
     ));
     assert!(matches!(
         read_file(&records_dir().join("SOURCES.md"), &ReadOptions::default()),
-        FileOutcome::Unrecognized
+        FileOutcome::NotRecord { .. }
     ));
     let empty = dir.path().join("empty.AT2");
     std::fs::write(&empty, "").unwrap();

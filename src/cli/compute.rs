@@ -14,7 +14,7 @@ use anyhow::Context;
 use quakespec::grid::{self, OscillatorGrid};
 use quakespec::output::{records_csv::RecordsWriter, spectra_csv};
 use quakespec::plot::{self, Axes, PlotFormat, PlotOptions, RecordLabel};
-use quakespec::record::{self, FileOutcome, Format, ReadOptions, Record};
+use quakespec::record::{self, FileOutcome, Format, InputFile, NotRecord, ReadOptions, Record};
 use quakespec::response::gpu::{self, GpuBackend, Precision};
 use quakespec::response::{
     self, Backend, Method, ResponseError, ResponseOptions, Substeps, cpu::CpuBackend,
@@ -90,7 +90,7 @@ pub struct ComputeArgs {
 struct Batch {
     records: Vec<Record>,
     failures: Vec<String>,
-    unrecognized: Vec<PathBuf>,
+    unrecognized: Vec<(PathBuf, NotRecord)>,
 }
 
 pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
@@ -111,7 +111,15 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
         );
     }
     let (mut backend, why) = select_backend(args.backend, args.precision, args.method)?;
-    let files = record::collect_inputs(&args.inputs)?;
+    let expanded = record::expand_inputs(&args.inputs, std::slice::from_ref(&args.out));
+    for n in &expanded.notes {
+        eprintln!("note: {n}");
+    }
+    for e in &expanded.failures {
+        eprintln!("error: {e}");
+    }
+    let input_failures = expanded.failures.len();
+    let files = expanded.files;
     anyhow::ensure!(!files.is_empty(), "no files found in the inputs given");
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create output directory {}", args.out.display()))?;
@@ -129,19 +137,14 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
         spectra_csv::SpectraWriter::create(&args.out.join("spectra.csv"), args.length_unit)?;
     let mut records_out = RecordsWriter::create(&args.out.join("records.csv"), args.length_unit)?;
     let mut seen_ids = HashMap::new();
-    let (mut done, mut failed, mut steps) = (0_usize, 0_usize, 0_u64);
+    let (mut done, mut failed, mut steps) = (0_usize, input_failures, 0_u64);
     for batch in batches {
         for f in &batch.failures {
             progress.suspend(|| eprintln!("error: {f} (record skipped)"));
             failed += 1;
         }
-        for p in &batch.unrecognized {
-            progress.suspend(|| {
-                eprintln!(
-                    "skipped: {}: no reader recognizes this file (use --format to force one)",
-                    p.display()
-                )
-            });
+        for (p, reason) in &batch.unrecognized {
+            progress.suspend(|| eprintln!("skipped: {}: {reason}", p.display()));
         }
         let mut records = batch.records;
         for r in &mut records {
@@ -303,25 +306,25 @@ fn select_backend(
 
 /// Read files on a separate thread, a batch at a time, so parsing overlaps integration and
 /// at most two batches of records are in memory at once (the channel holds one).
-fn spawn_reader(files: Vec<PathBuf>, opts: ReadOptions, batch: usize) -> mpsc::IntoIter<Batch> {
+fn spawn_reader(files: Vec<InputFile>, opts: ReadOptions, batch: usize) -> mpsc::IntoIter<Batch> {
     let (tx, rx) = mpsc::sync_channel::<Batch>(1);
     std::thread::spawn(move || {
         for chunk in files.chunks(batch) {
             // Parse the files of a batch in parallel (rayon keeps file order), so parsing keeps
             // up with a GPU that integrates a batch in milliseconds.
-            let outcomes: Vec<(&PathBuf, FileOutcome)> = chunk
+            let outcomes: Vec<record::SourceOutcome> = chunk
                 .par_iter()
-                .map(|p| (p, record::read_file(p, &opts)))
+                .flat_map_iter(|f| record::read_input(f, &opts))
                 .collect();
             let mut b = Batch {
                 records: Vec::new(),
                 failures: Vec::new(),
                 unrecognized: Vec::new(),
             };
-            for (path, outcome) in outcomes {
-                match outcome {
+            for o in outcomes {
+                match o.outcome {
                     FileOutcome::Records(rs) => b.records.extend(rs),
-                    FileOutcome::Unrecognized => b.unrecognized.push(path.clone()),
+                    FileOutcome::NotRecord { reason } => b.unrecognized.push((o.source, reason)),
                     FileOutcome::Failed(e) => b.failures.push(e.to_string()),
                 }
             }

@@ -18,10 +18,11 @@
 
 use std::path::Path;
 
-use super::{
-    FixedLayout, Format, ReadError, ReadOptions, Record, RecordMeta, is_text_line, leading_number,
-    number_after, parse_fortran_format, read_fixed_block, record_id,
+use super::fortran::{
+    FixedLayout, claimed_count, is_text_line, leading_number, max_fixed_values, number_after,
+    parse_fortran_format, read_fixed_block,
 };
+use super::{Format, ReadError, ReadOptions, Record, RecordMeta, record_id, text_lines};
 use crate::units::AccelUnit;
 
 /// 1-based index of the sample interval (ms) in the real header.
@@ -38,7 +39,7 @@ fn text_line_count(line1: &str) -> Option<usize> {
 }
 
 pub fn sniff(text: &str) -> bool {
-    let mut lines = text.lines();
+    let mut lines = text_lines(text);
     let Some(n) = lines.next().and_then(text_line_count) else {
         return false;
     };
@@ -66,20 +67,26 @@ fn section(path: &Path, lines: &[&str], idx: usize, marker: &str) -> Result<Sect
             line.trim()
         )));
     }
-    let count = leading_number(line)
-        .filter(|v| *v >= 0.0 && v.fract() == 0.0)
-        .ok_or_else(|| err(format!("'{}' should start with a count", line.trim())))?
-        as usize;
-    let nlines = number_after(&lower, "follow on").map_or(count, |v| v as usize);
+    let claimed = leading_number(line)
+        .ok_or_else(|| err(format!("'{}' should start with a count", line.trim())))?;
+    // No section can be longer than the rest of the file: a larger count is a damaged header.
+    let layout = parse_fortran_format(line);
+    let rest = lines.len().saturating_sub(idx + 1);
+    let max = layout.map_or(rest, |l| max_fixed_values(lines, idx + 1, l));
+    let count = claimed_count(path, Some(idx + 1), claimed, marker, max)?;
+    let nlines = match number_after(&lower, "follow on") {
+        Some(v) => claimed_count(path, Some(idx + 1), v, "its line count", rest)?,
+        None => count,
+    };
     Ok(Section {
         count,
         lines: nlines,
-        layout: parse_fortran_format(line),
+        layout,
     })
 }
 
 pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>, ReadError> {
-    let lines: Vec<&str> = text.lines().collect();
+    let lines: Vec<&str> = text_lines(text).collect();
     let ntext = lines.first().and_then(|l| text_line_count(l)).ok_or_else(|| {
         ReadError::new(
             path,
@@ -91,7 +98,7 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
     // Integer header: skipped (nothing in it that the text and real header do not say).
     let mut idx = ntext;
     let ints = section(path, &lines, idx, "integer-header values follow")?;
-    idx += 1 + ints.lines;
+    idx = idx.saturating_add(1).saturating_add(ints.lines);
 
     let reals = section(path, &lines, idx, "real-header values follow")?;
     let layout = reals.layout.ok_or_else(|| {
@@ -101,11 +108,22 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
             "the real-header line should give its Format=(...)",
         )
     })?;
+    if reals.count < REAL_DT_MS {
+        return Err(ReadError::new(
+            path,
+            Some(idx + 1),
+            format!(
+                "the real header has {} values: COSMOS gives the sample interval as value \
+                 #{REAL_DT_MS}, so it needs at least {REAL_DT_MS}",
+                reals.count
+            ),
+        ));
+    }
     let (real, next) = read_fixed_block(path, &lines, idx + 1, reals.count, layout, "real header")?;
     idx = next;
 
     let comments = section(path, &lines, idx, "comment line")?;
-    idx += 1 + comments.count;
+    idx = idx.saturating_add(1).saturating_add(comments.count);
 
     // The data block of acceleration (a V2 file may also carry velocity/displacement blocks).
     let head_idx = idx;
@@ -119,10 +137,8 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
             head.trim()
         )));
     }
-    let npts = leading_number(head)
-        .filter(|v| *v >= 0.0 && v.fract() == 0.0)
-        .ok_or_else(|| err("the data line should start with the number of points".into()))?
-        as usize;
+    let claimed = leading_number(head)
+        .ok_or_else(|| err("the data line should start with the number of points".into()))?;
     let units_pos = head_lower
         .find("units=")
         .ok_or_else(|| err("the data line should state 'units=...'".into()))?;
@@ -135,9 +151,16 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
         .map_err(|e: String| err(format!("{e} (from '{}')", head.trim())))?;
     let data_layout = parse_fortran_format(&head[units_pos..])
         .ok_or_else(|| err("the data line should give the values' Format=(...)".into()))?;
+    let npts = claimed_count(
+        path,
+        Some(head_idx + 1),
+        claimed,
+        "the number of acceleration points",
+        max_fixed_values(&lines, head_idx + 1, data_layout),
+    )?;
 
     let dt_ms = real[REAL_DT_MS - 1];
-    let null = real_null(&lines[..ntext]);
+    let null = real_null(&lines[..ntext.min(lines.len())]);
     if null == Some(dt_ms) {
         return Err(ReadError::new(
             path,
@@ -197,7 +220,7 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
         id: record_id(path, None),
         source: path.to_path_buf(),
         format: Format::CosmosV2,
-        component: component(&lines[..idx]),
+        component: component(&lines[..idx.min(lines.len())]),
         dt_s: dt,
         accel_mps2: values.into_iter().map(|v| v * factor).collect(),
         meta: RecordMeta {
@@ -210,7 +233,7 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
                 .filter(|l| l.starts_with("Statn"))
                 .map(|l| collapse(l.trim_start_matches("Statn No:"))),
             stated_units: Some(unit_text),
-            stated_peak_mps2: stated_peak(&lines[..ntext]),
+            stated_peak_mps2: stated_peak(&lines[..ntext.min(lines.len())]),
         },
     }])
 }

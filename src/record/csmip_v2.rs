@@ -18,22 +18,23 @@
 
 use std::path::Path;
 
-use super::{
-    Format, ReadError, ReadOptions, Record, RecordMeta, is_text_line, leading_number, number_after,
-    parse_fortran_format, read_fixed_block, record_id,
+use super::fortran::{
+    claimed_count, is_text_line, leading_number, max_fixed_values, number_after,
+    parse_fortran_format, read_fixed_block,
 };
+use super::{Format, ReadError, ReadOptions, Record, RecordMeta, record_id, text_lines};
 use crate::units::AccelUnit;
 
 const ACCEL_MARKER: &str = "points of accel data";
 
 pub fn sniff(text: &str) -> bool {
-    let first = text.lines().next().unwrap_or("").to_ascii_lowercase();
+    let first = text_lines(text).next().unwrap_or("").to_ascii_lowercase();
     (first.starts_with("corrected accelerogram") || first.starts_with("processed accelerogram"))
         && text.contains(ACCEL_MARKER)
 }
 
 pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>, ReadError> {
-    let lines: Vec<&str> = text.lines().collect();
+    let lines: Vec<&str> = text_lines(text).collect();
     let mut records = Vec::new();
     let mut chan_start = 0;
     let mut idx = 0;
@@ -73,14 +74,12 @@ fn read_channel(
 ) -> Result<(Record, usize), ReadError> {
     let line = lines[head];
     let err = |msg: String| ReadError::new(path, Some(head + 1), msg);
-    let npts = leading_number(line)
-        .filter(|v| *v >= 0.0 && v.fract() == 0.0)
-        .ok_or_else(|| {
-            err(format!(
-                "'{}' should start with the number of points",
-                line.trim()
-            ))
-        })? as usize;
+    let claimed = leading_number(line).ok_or_else(|| {
+        err(format!(
+            "'{}' should start with the number of points",
+            line.trim()
+        ))
+    })?;
     let dt = number_after(line, "spaced at")
         .ok_or_else(|| err("the accel data line should say 'equally spaced at <dt> sec'".into()))?;
     if dt <= 0.0 {
@@ -101,6 +100,13 @@ fn read_channel(
     let layout = parse_fortran_format(line).ok_or_else(|| {
         err("the accel data line should end with its format, e.g. (8f10.6)".into())
     })?;
+    let npts = claimed_count(
+        path,
+        Some(head + 1),
+        claimed,
+        "the number of accel points",
+        max_fixed_values(lines, head + 1, layout),
+    )?;
     let (values, after) =
         read_fixed_block(path, lines, head + 1, npts, layout, "acceleration data")?;
     if let Some(next) = lines.get(after)
@@ -118,7 +124,7 @@ fn read_channel(
         ));
     }
 
-    let header = &lines[start..head];
+    let header = &lines[start.min(head)..head];
     let component = header
         .iter()
         .find(|l| l.starts_with("Chan"))

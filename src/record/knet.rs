@@ -19,9 +19,8 @@
 
 use std::path::Path;
 
-use super::{
-    Format, ReadError, ReadOptions, Record, RecordMeta, leading_number, read_free_values, record_id,
-};
+use super::fortran::{leading_number, read_free_values};
+use super::{Format, ReadError, ReadOptions, Record, RecordMeta, record_id, text_lines};
 use crate::units::GAL_MPS2;
 
 const HEADER_LINES: usize = 17;
@@ -37,7 +36,7 @@ fn field<'a>(lines: &[&'a str], label: &str) -> Option<(usize, &'a str)> {
 }
 
 pub fn sniff(text: &str) -> bool {
-    let lines: Vec<&str> = text.lines().take(HEADER_LINES).collect();
+    let lines: Vec<&str> = text_lines(text).take(HEADER_LINES).collect();
     lines.first().is_some_and(|l| l.starts_with("Origin Time"))
         && field(&lines, "Sampling Freq(Hz)").is_some()
         && field(&lines, "Scale Factor").is_some()
@@ -57,7 +56,7 @@ fn component(dir: &str) -> String {
 }
 
 pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>, ReadError> {
-    let lines: Vec<&str> = text.lines().collect();
+    let lines: Vec<&str> = text_lines(text).collect();
     if lines.len() < HEADER_LINES {
         return Err(ReadError::new(
             path,

@@ -12,10 +12,10 @@
 
 use std::path::Path;
 
-use super::{
-    Format, ReadError, ReadOptions, Record, RecordMeta, leading_number, number_after,
-    read_free_values, record_id,
+use super::fortran::{
+    claimed_count, leading_number, max_free_values, number_after, read_free_values,
 };
+use super::{Format, ReadError, ReadOptions, Record, RecordMeta, record_id, text_lines};
 use crate::units::AccelUnit;
 
 const HEADER_LINES: usize = 4;
@@ -64,7 +64,7 @@ fn parse_title(line: &str) -> (Option<String>, Option<String>, Option<String>) {
 }
 
 pub fn sniff(text: &str) -> bool {
-    let mut lines = text.lines();
+    let mut lines = text_lines(text);
     let (_, _, Some(l3), Some(l4)) = (lines.next(), lines.next(), lines.next(), lines.next())
     else {
         return false;
@@ -72,8 +72,23 @@ pub fn sniff(text: &str) -> bool {
     units_text(l3).is_some() && parse_npts_dt(l4).is_some()
 }
 
+/// What line 3 says the series is, when it is a velocity or displacement companion (PEER's
+/// .VT2 / .DT2 beside the .AT2) rather than acceleration.
+pub fn companion(text: &str) -> Option<&'static str> {
+    let l3 = text_lines(text).nth(2)?.to_ascii_uppercase();
+    if l3.contains("ACCELERATION") {
+        None
+    } else if l3.contains("VELOCITY") {
+        Some("velocity")
+    } else if l3.contains("DISPLACEMENT") {
+        Some("displacement")
+    } else {
+        None
+    }
+}
+
 pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>, ReadError> {
-    let lines: Vec<&str> = text.lines().collect();
+    let lines: Vec<&str> = text_lines(text).collect();
     if lines.len() < HEADER_LINES {
         return Err(ReadError::new(
             path,
@@ -114,13 +129,13 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
             ),
         )
     })?;
-    if npts < 0.0 || npts.fract() != 0.0 {
-        return Err(ReadError::new(
-            path,
-            Some(4),
-            format!("NPTS = {npts} is not a whole number of samples"),
-        ));
-    }
+    let npts = claimed_count(
+        path,
+        Some(4),
+        npts,
+        "NPTS",
+        max_free_values(&lines, HEADER_LINES),
+    )?;
     if dt <= 0.0 {
         return Err(ReadError::new(
             path,
@@ -128,13 +143,7 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
             format!("DT = {dt} s: the time step must be positive; fix line 4"),
         ));
     }
-    let values = read_free_values(
-        path,
-        &lines,
-        HEADER_LINES,
-        Some(npts as usize),
-        "acceleration",
-    )?;
+    let values = read_free_values(path, &lines, HEADER_LINES, Some(npts), "acceleration")?;
     let factor = unit.to_mps2();
     let (event, station, component) = parse_title(lines[1]);
     Ok(vec![Record {

@@ -14,10 +14,11 @@
 
 use std::path::Path;
 
-use super::{
-    FixedLayout, Format, ReadError, ReadOptions, Record, RecordMeta, number_after,
-    read_fixed_block, record_id,
+use super::fortran::{
+    FixedLayout, claimed_count, fixed_width_fields, max_fixed_values, number_after,
+    read_fixed_block,
 };
+use super::{Format, ReadError, ReadOptions, Record, RecordMeta, record_id, text_lines};
 use crate::units::AccelUnit;
 
 const TEXT_LINES: usize = 11;
@@ -45,17 +46,29 @@ const LOW_PRECISION: FixedLayout = FixedLayout {
 
 /// Lines 12-17 are 48 integers in 8I10: nothing else looks like that there.
 pub fn sniff(text: &str) -> bool {
-    let lines: Vec<&str> = text.lines().skip(TEXT_LINES).take(6).collect();
+    let lines: Vec<&str> = text_lines(text).skip(TEXT_LINES).take(6).collect();
     lines.len() == 6
         && lines.iter().all(|l| {
             let l = l.trim_end();
-            l.len() == 80
-                && super::fixed_width_fields(l, 10).all(|f| f.trim().parse::<i64>().is_ok())
+            l.len() == 80 && fixed_width_fields(l, 10).all(|f| f.trim().parse::<i64>().is_ok())
         })
 }
 
+/// What line 1's type code says the file holds when it is a velocity or displacement
+/// companion (SMC types 3-5) rather than acceleration.
+pub fn companion(text: &str) -> Option<&'static str> {
+    let first = text_lines(text).next()?;
+    let upper = first.to_ascii_uppercase();
+    match first.trim_start().chars().next() {
+        Some('3'..='5') if upper.contains("VELOCITY") => Some("velocity"),
+        Some('3'..='5') if upper.contains("DISPLACEMENT") => Some("displacement"),
+        Some('3'..='5') => Some("response"),
+        _ => None,
+    }
+}
+
 pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>, ReadError> {
-    let lines: Vec<&str> = text.lines().collect();
+    let lines: Vec<&str> = text_lines(text).collect();
     let type_line = lines.first().copied().unwrap_or("");
     let type_code = type_line.trim_start().chars().next();
     if matches!(type_code, Some('3'..='5')) {
@@ -87,7 +100,7 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
     let int_line = |k: usize| Some(TEXT_LINES + (k - 1) / INT_LAYOUT.per_line + 1);
     let real_line = |k: usize| Some(after_ints + (k - 1) / REAL_LAYOUT.per_line + 1);
 
-    let count = |k: usize, what: &str| -> Result<usize, ReadError> {
+    let count = |k: usize, what: &str, max: usize| -> Result<usize, ReadError> {
         let v = ints[k - 1];
         if v == INT_NULL || v < 0.0 || v.fract() != 0.0 {
             Err(ReadError::new(
@@ -96,11 +109,20 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
                 format!("integer-header #{k} ({what}) is {v}: it must be a count"),
             ))
         } else {
-            Ok(v as usize)
+            claimed_count(
+                path,
+                int_line(k),
+                v,
+                &format!("integer-header #{k} ({what})"),
+                max,
+            )
         }
     };
-    let ncomments = count(16, "number of comment lines")?;
-    let npts = count(17, "number of samples")?;
+    let ncomments = count(
+        16,
+        "number of comment lines",
+        lines.len().saturating_sub(after_reals),
+    )?;
     let sps = reals[1];
     if sps >= REAL_NULL_MIN {
         return Err(ReadError::new(
@@ -120,6 +142,16 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
     let dt = 1.0 / sps;
 
     let comments_end = after_reals + ncomments;
+    let layout = if ints[46] == 8.0 {
+        HIGH_PRECISION
+    } else {
+        LOW_PRECISION
+    };
+    let npts = count(
+        17,
+        "number of samples",
+        max_fixed_values(&lines, comments_end, layout),
+    )?;
     if let Some((k, l)) = lines
         .iter()
         .enumerate()
@@ -137,11 +169,6 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
             ),
         ));
     }
-    let layout = if ints[46] == 8.0 {
-        HIGH_PRECISION
-    } else {
-        LOW_PRECISION
-    };
     let (values, after) = read_fixed_block(
         path,
         &lines,

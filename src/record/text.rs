@@ -3,11 +3,14 @@
 //! Header lines (anything before the first all-numeric line) and comment lines (`#`, `%`,
 //! `!`) may state the units, e.g. `time,acc (g)` or `# Time (s),Acceleration (g's)`;
 //! otherwise `--units` must. Fields are separated by commas, semicolons, tabs or blanks.
-//! Two-column files must have a uniform time step; single-column files need `--dt`.
+//! Decimal commas, as European spreadsheets write them (`0,02;0,0063`), are read too: see
+//! [`Style`]. Two-column files must have a uniform time step; single-column files need `--dt`.
 
+use std::borrow::Cow;
 use std::path::Path;
 
-use super::{Format, ReadError, ReadOptions, Record, RecordMeta, parse_value, record_id};
+use super::fortran::{parse_fortran_f64, parse_value};
+use super::{Format, ReadError, ReadOptions, Record, RecordMeta, record_id, text_lines};
 use crate::units::AccelUnit;
 
 /// Sniffing allows at most this many header lines before the numbers start: record formats
@@ -20,31 +23,114 @@ fn is_comment(line: &str) -> bool {
     matches!(line.trim_start().chars().next(), Some('#' | '%' | '!'))
 }
 
-fn fields(line: &str) -> Vec<&str> {
-    line.split(|c: char| c == ',' || c == ';' || c.is_whitespace())
+/// How a file writes its numbers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Style {
+    /// Decimal points; fields separated by commas, semicolons, tabs or blanks.
+    Dot,
+    /// Decimal commas (`0,0063`); fields separated by semicolons, tabs or blanks. Chosen when
+    /// a data line reads as numbers with a comma between digits, separated by `;` or blanks
+    /// (`0,02;0,0063`, `0,02<TAB>0,0063`), and no data line has a decimal point. A lone
+    /// `0,1` per line stays a two-column CSV of integers.
+    DecimalComma,
+}
+
+/// Data lines a style decision looks at.
+const STYLE_LINES: usize = 50;
+
+/// `[+-]digits,digits[exponent]`: a number written with a decimal comma.
+fn is_decimal_comma_number(f: &str) -> bool {
+    let Some((int, frac)) = f.split_once(',') else {
+        return false;
+    };
+    let int = int.strip_prefix(['+', '-']).unwrap_or(int);
+    !int.is_empty()
+        && int.bytes().all(|b| b.is_ascii_digit())
+        && frac.as_bytes().first().is_some_and(u8::is_ascii_digit)
+        && parse_fortran_f64(&f.replacen(',', ".", 1)).is_some_and(|r| r.is_ok())
+}
+
+/// The [`Style`] of `text`, from its first [`STYLE_LINES`] data-looking lines.
+pub fn style(text: &str) -> Style {
+    let mut comma_votes = 0;
+    let mut looked = 0;
+    for line in text_lines(text) {
+        if looked == STYLE_LINES {
+            break;
+        }
+        if line.trim().is_empty() || is_comment(line) || !line.bytes().any(|b| b.is_ascii_digit()) {
+            continue;
+        }
+        let dot = fields(line, Style::Dot);
+        if is_numeric(&dot) {
+            looked += 1;
+            if dot.iter().any(|f| f.contains('.')) {
+                return Style::Dot;
+            }
+        }
+        let fs: Vec<&str> = split(line, Style::DecimalComma).collect();
+        let numbers = fs
+            .iter()
+            .all(|f| is_decimal_comma_number(f) || parse_fortran_f64(f).is_some_and(|r| r.is_ok()));
+        if numbers && fs.iter().any(|f| f.contains(',')) && (line.contains(';') || fs.len() >= 2) {
+            comma_votes += 1;
+            looked += usize::from(!is_numeric(&dot));
+        }
+    }
+    if comma_votes > 0 {
+        Style::DecimalComma
+    } else {
+        Style::Dot
+    }
+}
+
+fn split(line: &str, style: Style) -> impl Iterator<Item = &str> {
+    line.split(move |c: char| c == ';' || c.is_whitespace() || (c == ',' && style == Style::Dot))
         .filter(|f| !f.is_empty())
+}
+
+/// The fields of a line, decimal commas made points.
+fn fields(line: &str, style: Style) -> Vec<Cow<'_, str>> {
+    split(line, style)
+        .map(|f| {
+            if style == Style::DecimalComma && f.contains(',') {
+                Cow::Owned(f.replacen(',', ".", 1))
+            } else {
+                Cow::Borrowed(f)
+            }
+        })
         .collect()
 }
 
+/// The numbers of a line in `style`, when every field is one (for [`super::classify`]).
+pub fn numeric_fields(line: &str, style: Style) -> Option<Vec<f64>> {
+    fields(line, style)
+        .iter()
+        .map(|f| parse_fortran_f64(f).and_then(Result::ok))
+        .collect::<Option<Vec<f64>>>()
+        .filter(|v| !v.is_empty())
+}
+
 /// All fields are numbers (NaN counts: the reader reports it with its line).
-fn is_numeric(fs: &[&str]) -> bool {
+fn is_numeric(fs: &[Cow<'_, str>]) -> bool {
     !fs.is_empty()
         && fs
             .iter()
-            .all(|f| super::parse_fortran_f64(f).is_some_and(|r| r.is_ok()))
+            .all(|f| parse_fortran_f64(f).is_some_and(|r| r.is_ok()))
 }
 
 /// The file has `ncols` numeric columns after at most [`MAX_SNIFF_HEADER`] header lines,
 /// on every inspected line; with two columns the first (time) increases.
 fn sniff_columns(text: &str, ncols: usize) -> bool {
+    let style = style(text);
     let mut header = 0;
     let mut seen = 0;
     let mut last_time = f64::NEG_INFINITY;
-    for line in text.lines() {
+    for line in text_lines(text) {
         if line.trim().is_empty() || is_comment(line) {
             continue;
         }
-        let fs = fields(line);
+        let fs = fields(line, style);
         if !is_numeric(&fs) {
             if seen > 0 {
                 return false;
@@ -59,7 +145,7 @@ fn sniff_columns(text: &str, ncols: usize) -> bool {
             return false;
         }
         if ncols == 2 {
-            let t = super::parse_fortran_f64(fs[0])
+            let t = parse_fortran_f64(&fs[0])
                 .and_then(Result::ok)
                 .unwrap_or(f64::NAN);
             if t.is_nan() || t <= last_time {
@@ -83,16 +169,18 @@ pub fn sniff_one_column(text: &str) -> bool {
     sniff_columns(text, 1)
 }
 
-/// Numeric rows with their 1-based line numbers, and the header/comment lines.
+/// Numeric rows with their 1-based line numbers (decimal commas made points), and the
+/// header/comment lines.
 struct Table<'a> {
-    rows: Vec<(usize, Vec<&'a str>)>,
+    rows: Vec<(usize, Vec<Cow<'a, str>>)>,
     header: Vec<&'a str>,
 }
 
 fn table<'a>(path: &Path, text: &'a str, ncols: usize, what: &str) -> Result<Table<'a>, ReadError> {
+    let style = style(text);
     let mut rows = Vec::new();
     let mut header = Vec::new();
-    for (i, line) in text.lines().enumerate() {
+    for (i, line) in text_lines(text).enumerate() {
         if line.trim().is_empty() {
             continue;
         }
@@ -100,7 +188,7 @@ fn table<'a>(path: &Path, text: &'a str, ncols: usize, what: &str) -> Result<Tab
             header.push(line);
             continue;
         }
-        let fs = fields(line);
+        let fs = fields(line, style);
         if rows.is_empty() && !is_numeric(&fs) {
             header.push(line);
             continue;
@@ -204,8 +292,12 @@ fn half_unit(field: &str, min_decimals: usize) -> f64 {
     if !f.contains(['e', 'd']) {
         dec = dec.max(min_decimals);
     }
-    0.5 * 10f64.powi(exp - dec as i32)
+    // Saturating: an exponent such as e-2147483648 is a (zero) number, not an overflow.
+    0.5 * 10f64.powi(exp.saturating_sub(dec.min(MAX_DECIMALS) as i32))
 }
+
+/// Printed decimals beyond this say nothing more about an f64 time (17 significant digits).
+const MAX_DECIMALS: usize = 30;
 
 fn fixed_decimals(field: &str) -> Option<usize> {
     let f = field.trim();
@@ -224,7 +316,8 @@ fn uniform_dt(path: &Path, times: &[(usize, f64, &str)]) -> Result<f64, ReadErro
         .iter()
         .filter_map(|(_, _, f)| fixed_decimals(f))
         .max()
-        .unwrap_or(0);
+        .unwrap_or(0)
+        .min(MAX_DECIMALS);
     let mut steps: Vec<f64> = times.windows(2).map(|w| w[1].1 - w[0].1).collect();
     for (w, s) in times.windows(2).zip(&steps) {
         if *s <= 0.0 {
@@ -287,8 +380,8 @@ pub fn read_two_column(
     let mut times = Vec::with_capacity(t.rows.len());
     let mut accel = Vec::with_capacity(t.rows.len());
     for (line, fs) in &t.rows {
-        times.push((*line, parse_value(path, *line, fs[0], &"time")?, fs[0]));
-        accel.push(parse_value(path, *line, fs[1], &"acceleration")? * unit.to_mps2());
+        times.push((*line, parse_value(path, *line, &fs[0], &"time")?, &*fs[0]));
+        accel.push(parse_value(path, *line, &fs[1], &"acceleration")? * unit.to_mps2());
     }
     if times.len() < 2 {
         return Err(ReadError::new(
@@ -337,7 +430,7 @@ pub fn read_one_column(
     let accel = t
         .rows
         .iter()
-        .map(|(line, fs)| Ok(parse_value(path, *line, fs[0], &"acceleration")? * unit.to_mps2()))
+        .map(|(line, fs)| Ok(parse_value(path, *line, &fs[0], &"acceleration")? * unit.to_mps2()))
         .collect::<Result<Vec<f64>, ReadError>>()?;
     Ok(vec![record(path, Format::Text1, dt, accel, stated)])
 }

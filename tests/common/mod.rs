@@ -22,21 +22,23 @@ pub fn read(path: &str) -> Vec<Record> {
     let p = data(path);
     match record::read_file(&p, &ReadOptions::default()) {
         FileOutcome::Records(r) => r,
-        FileOutcome::Unrecognized => panic!("{}: not recognized", p.display()),
+        FileOutcome::NotRecord { reason } => panic!("{}: {reason}", p.display()),
         FileOutcome::Failed(e) => panic!("{e}"),
     }
 }
 
 /// Every sample record bundled in data/records.
 pub fn all_sample_records() -> Vec<Record> {
-    let files = record::collect_inputs(&[data("records")]).unwrap();
+    let files = record::expand_inputs(&[data("records")], &[]).files;
     files
         .iter()
-        .flat_map(|f| match record::read_file(f, &ReadOptions::default()) {
-            FileOutcome::Records(r) => r,
-            FileOutcome::Unrecognized => vec![],
-            FileOutcome::Failed(e) => panic!("{e}"),
-        })
+        .flat_map(
+            |f| match record::read_file(&f.path, &ReadOptions::default()) {
+                FileOutcome::Records(r) => r,
+                FileOutcome::NotRecord { .. } => vec![],
+                FileOutcome::Failed(e) => panic!("{e}"),
+            },
+        )
         .collect()
 }
 
