@@ -477,3 +477,440 @@ fn exactly_one_sniffer_claims_each_sample() {
         assert_eq!(claims, [exp.format], "{}", exp.file);
     }
 }
+
+// ---- Issue 8: bytes in memory, hostile headers, what a file is, text edge cases ----
+
+use quakespec::record::{NotRecord, read_bytes};
+
+fn sample_bytes(file: &str) -> Vec<u8> {
+    std::fs::read(records_dir().join(file)).unwrap()
+}
+
+/// Every distinct sample file, with its format.
+fn sample_files() -> Vec<(&'static str, Format)> {
+    let mut v: Vec<(&str, Format)> = EXPECTED.iter().map(|e| (e.file, e.format)).collect();
+    v.dedup();
+    v
+}
+
+fn records_of(outcome: FileOutcome, what: &str) -> Vec<Record> {
+    match outcome {
+        FileOutcome::Records(r) => r,
+        other => panic!("{what}: {other:?}"),
+    }
+}
+
+fn failed_of(outcome: FileOutcome, what: &str) -> quakespec::record::ReadError {
+    match outcome {
+        FileOutcome::Failed(e) => e,
+        other => panic!("{what}: expected a failure, got {other:?}"),
+    }
+}
+
+fn not_record_of(outcome: FileOutcome, what: &str) -> NotRecord {
+    match outcome {
+        FileOutcome::NotRecord { reason } => reason,
+        other => panic!("{what}: expected not-a-record, got {other:?}"),
+    }
+}
+
+/// Same samples, same step, same count; ids and sources aside.
+fn assert_same_records(a: &[Record], b: &[Record], what: &str) {
+    assert_eq!(a.len(), b.len(), "{what}");
+    for (x, y) in a.iter().zip(b) {
+        assert_eq!(x.dt_s, y.dt_s, "{what}");
+        assert_eq!(x.accel_mps2, y.accel_mps2, "{what}: {}", x.id);
+        assert_eq!(x.component, y.component, "{what}");
+        assert_eq!(x.meta, y.meta, "{what}");
+    }
+}
+
+fn at2(npts: &str) -> String {
+    format!(
+        "PEER NGA STRONG MOTION DATABASE RECORD\nX, 1/1/2000, Y, 90\n\
+         ACCELERATION TIME SERIES IN UNITS OF G\nNPTS= {npts}, DT=   .0100 SEC,\n\
+         \x20 .1E-02  .2E-02  .3E-02\n"
+    )
+}
+
+#[test]
+fn absurd_header_counts_are_line_numbered_errors_before_any_allocation() {
+    // On main, 1e20 panicked (capacity overflow) and 1e11 aborted the process (800 GB asked).
+    let o = ReadOptions::default();
+    for npts in ["100000000000000000000", "100000000000", "1e300"] {
+        let e = failed_of(
+            read_bytes(Path::new("big.AT2"), at2(npts).as_bytes(), &o),
+            npts,
+        );
+        assert_eq!(e.line, Some(4), "{npts}: {e}");
+        assert!(e.message.contains("can hold at most"), "{npts}: {e}");
+    }
+    // A count the lines can hold goes on to the values: a plain truncation, at its line.
+    let e = failed_of(read_bytes(Path::new("t.AT2"), at2("4").as_bytes(), &o), "4");
+    assert!(e.message.contains("after 3 of the 4"), "{e}");
+    // The same claim in each fixed-width format, in the real sample files.
+    let cases: [(&str, &str, &str, usize); 3] = [
+        (
+            "cosmos_v2c/us1000hyfh_akbmrp_AKBMR--n.1000hyfh.BNZ.--.acc.V2c",
+            "42000 acceleration pts",
+            "99999999999 acceleration pts",
+            0,
+        ),
+        (
+            "csmip_v2/CE58667.V2",
+            "7500 points of accel data",
+            "99999999999 points of accel data",
+            0,
+        ),
+        // SMC integer-header #17 (npts) is columns 1-10 of line 14.
+        ("smc/A-CAT090.AT2.smc", "      1646", "2147483647", 14),
+    ];
+    for (file, from, to, line) in cases {
+        let text = String::from_utf8(sample_bytes(file)).unwrap();
+        let bad = if line == 0 {
+            text.replacen(from, to, 1)
+        } else {
+            let mut lines: Vec<&str> = text.split('\n').collect();
+            let fixed = lines[line - 1].replacen(from, to, 1);
+            lines[line - 1] = &fixed;
+            lines.join("\n")
+        };
+        assert_ne!(bad, text, "{file}: the substitution must apply");
+        let e = failed_of(read_bytes(Path::new(file), bad.as_bytes(), &o), file);
+        assert!(e.line.is_some(), "{file}: {e}");
+        assert!(e.message.contains("can hold at most"), "{file}: {e}");
+    }
+}
+
+#[test]
+fn damaged_cosmos_sections_are_errors_not_panics() {
+    let file = "cosmos_v2c/us1000hyfh_akbmrp_AKBMR--n.1000hyfh.BNZ.--.acc.V2c";
+    let text = String::from_utf8(sample_bytes(file)).unwrap();
+    let o = ReadOptions::default();
+    // On main: a real header shorter than #62 indexed out of bounds; a huge "follow on"
+    // line count overflowed `idx + 1 + lines`.
+    let short = text.replacen(
+        "100 Real-header values follow",
+        " 20 Real-header values follow",
+        1,
+    );
+    let e = failed_of(read_bytes(Path::new(file), short.as_bytes(), &o), "short");
+    assert!(e.message.contains("#62"), "{e}");
+    let huge = text.replacen(
+        "Integer-header values follow on  10 lines",
+        "Integer-header values follow on 18446744073709551615 lines",
+        1,
+    );
+    assert_ne!(huge, text);
+    let e = failed_of(read_bytes(Path::new(file), huge.as_bytes(), &o), "huge");
+    assert!(e.message.contains("line count"), "{e}");
+}
+
+/// Every prefix and many single-number substitutions of every sample's header, read with
+/// sniffing and with each format forced: never a panic (the test would fail with it).
+#[test]
+fn no_reader_panics_on_cut_or_damaged_samples() {
+    let formats = Format::ALL;
+    let numbers = [
+        "0",
+        "-1",
+        "1e300",
+        "18446744073709551616",
+        "nan",
+        "1e-320",
+        "9",
+    ];
+    for (file, format) in sample_files() {
+        let bytes = sample_bytes(file);
+        // The header and a few data lines: where every count and layout is read.
+        let head = &bytes[..bytes.len().min(6000)];
+        for cut in (0..head.len()).step_by(97) {
+            let part = &head[..cut];
+            read_bytes(Path::new(file), part, &ReadOptions::default());
+            let forced = ReadOptions {
+                format: Some(format),
+                ..ReadOptions::default()
+            };
+            read_bytes(Path::new(file), part, &forced);
+        }
+        let text = String::from_utf8_lossy(head).into_owned();
+        let header_lines: Vec<&str> = text.split('\n').take(45).collect();
+        for (i, line) in header_lines.iter().enumerate() {
+            let Some(pos) = line.find(|c: char| c.is_ascii_digit()) else {
+                continue;
+            };
+            let end = line[pos..]
+                .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+                .map_or(line.len(), |k| pos + k);
+            for n in numbers {
+                let mut lines = header_lines.clone();
+                let changed = format!("{}{n}{}", &line[..pos], &line[end..]);
+                lines[i] = &changed;
+                let damaged = lines.join("\n");
+                for f in std::iter::once(None).chain(formats.iter().copied().map(Some)) {
+                    let o = ReadOptions {
+                        format: f,
+                        dt_s: Some(0.01),
+                        units: Some(quakespec::units::AccelUnit::G),
+                    };
+                    read_bytes(Path::new(file), damaged.as_bytes(), &o);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn cr_only_and_crlf_line_ends_read_like_lf_in_every_reader() {
+    // On main a CR-only file was one line: no reader recognized it.
+    for (file, _) in sample_files() {
+        let bytes = sample_bytes(file);
+        let text = String::from_utf8_lossy(&bytes).replace("\r\n", "\n");
+        let want = records_of(
+            read_bytes(Path::new(file), text.as_bytes(), &ReadOptions::default()),
+            file,
+        );
+        for (ends, what) in [("\r", "CR"), ("\r\n", "CRLF")] {
+            let other = text.replace('\n', ends);
+            let got = records_of(
+                read_bytes(Path::new(file), other.as_bytes(), &ReadOptions::default()),
+                &format!("{file} with {what}"),
+            );
+            assert_same_records(&got, &want, &format!("{file} with {what} line ends"));
+        }
+    }
+}
+
+#[test]
+fn a_utf8_bom_never_drops_or_changes_a_sample() {
+    // On main the BOM made the CSV's first data line "text": the first sample vanished,
+    // a wrong record with exit 0.
+    let bom = b"\xEF\xBB\xBF";
+    let headless = "0,0.0063\n0.02,0.0036\n0.04,-0.0011\n0.06,0.0052\n";
+    for (file, _) in sample_files() {
+        let bytes = sample_bytes(file);
+        let with: Vec<u8> = bom.iter().chain(&bytes).copied().collect();
+        let want = records_of(
+            read_bytes(Path::new(file), &bytes, &ReadOptions::default()),
+            file,
+        );
+        let got = records_of(
+            read_bytes(Path::new(file), &with, &ReadOptions::default()),
+            file,
+        );
+        assert_same_records(&got, &want, &format!("{file} with a BOM"));
+    }
+    // A CSV whose first line is data: the BOM sat right before the first sample.
+    let o = ReadOptions {
+        units: Some(quakespec::units::AccelUnit::G),
+        ..ReadOptions::default()
+    };
+    let with: Vec<u8> = bom.iter().chain(headless.as_bytes()).copied().collect();
+    let want = records_of(
+        read_bytes(Path::new("h.csv"), headless.as_bytes(), &o),
+        "plain",
+    );
+    let got = records_of(read_bytes(Path::new("h.csv"), &with, &o), "bom");
+    assert_eq!(got[0].npts(), 4);
+    assert_same_records(&got, &want, "headless CSV with a BOM");
+}
+
+#[test]
+fn decimal_comma_csvs_read_equal_to_their_dot_version() {
+    // On main `0,02;0,0063` split into four columns: "no reader recognizes this file".
+    for file in ["csv/elcentro_chopra.csv", "csv/Kocaeli_1999_ATS-090.csv"] {
+        let text = String::from_utf8(sample_bytes(file)).unwrap();
+        let want = records_of(
+            read_bytes(Path::new(file), text.as_bytes(), &ReadOptions::default()),
+            file,
+        );
+        // The header keeps its words; data lines get decimal commas and ';' or tabs.
+        for sep in [";", "\t", "; "] {
+            let converted: String = text
+                .split('\n')
+                .map(|l| {
+                    if l.starts_with(|c: char| c.is_ascii_digit() || c == '-') {
+                        let (t, a) = l.split_once(',').unwrap();
+                        format!("{}{sep}{}", t.replace('.', ","), a.replace('.', ","))
+                    } else {
+                        l.to_string()
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join("\n");
+            assert!(converted.contains(&format!("0,02{sep}")), "{file}");
+            let got = records_of(
+                read_bytes(
+                    Path::new(file),
+                    converted.as_bytes(),
+                    &ReadOptions::default(),
+                ),
+                &format!("{file} with decimal commas and {sep:?}"),
+            );
+            assert_eq!(got[0].format, Format::Text2);
+            assert_same_records(&got, &want, &format!("{file}, decimal commas, {sep:?}"));
+        }
+    }
+    // Commas between columns and as decimals cannot be told apart: refused, saying so.
+    let r = not_record_of(
+        read_bytes(
+            Path::new("x.csv"),
+            b"time,acc\n0,02,0,0063\n0,04,0,0071\n",
+            &ReadOptions::default(),
+        ),
+        "ambiguous",
+    );
+    assert!(r.to_string().contains("decimal commas"), "{r}");
+}
+
+#[test]
+fn each_kind_of_non_record_gets_its_own_reason() {
+    let o = ReadOptions::default();
+    let baseline = Path::new("/work/baseline/out-samples");
+    let spectra_head = "record,damping,period_s,sd_m,sv_mps,sa_g,psv_mps,psa_g\n\
+                        x,0.05,0.1,1,2,3,4,5\n";
+    let at2 = sample_bytes("peer_at2/RSN6_IMPVALL.I_I-ELC180-hor1.AT2");
+    let vt2 = String::from_utf8(at2.clone()).unwrap().replacen(
+        "ACCELERATION TIME SERIES IN UNITS OF G",
+        "VELOCITY TIME SERIES IN UNITS OF CM/S",
+        1,
+    );
+    let mut gz = Vec::new();
+    {
+        use std::io::Write;
+        let mut enc = flate2::write::GzEncoder::new(&mut gz, flate2::Compression::fast());
+        enc.write_all(&at2).unwrap();
+        enc.finish().unwrap();
+    }
+    // (name, content, label, words the message must hold)
+    let cases: Vec<(&str, Vec<u8>, &str, &str)> = vec![
+        (
+            "h.csv",
+            b"time,acc (g)\n".to_vec(),
+            "header-only",
+            "no numeric data",
+        ),
+        (
+            "three.csv",
+            b"t,ax,ay\n0,1,2\n0.01,3,4\n0.02,5,6\n".to_vec(),
+            "numeric-columns",
+            "3 numeric columns",
+        ),
+        ("rec.AT2", gz, "compressed", "gzip"),
+        (
+            "junk.bin",
+            vec![0, 159, 146, 150, 3, 7, 0, 1, 2, 200, 0],
+            "binary",
+            "binary data",
+        ),
+        (
+            "notes.txt",
+            b"Shopping list\neggs, twelve\nmilk, one\n".to_vec(),
+            "prose",
+            "prose",
+        ),
+        ("meta.txt", b"{\"npts\": 5}\n".to_vec(), "json", "JSON"),
+        (
+            "README",
+            b"0 1\n0.01 2\n".to_vec(),
+            "documentation",
+            "documentation",
+        ),
+        ("x.VT2", at2.clone(), "companion", "velocity"),
+        (
+            "renamed.txt",
+            vt2.into_bytes(),
+            "companion",
+            "the acceleration file beside it",
+        ),
+        (
+            "PEER_SearchResults.csv",
+            b"Result ID,RSN,Earthquake Name\n1,6,Imperial Valley\n".to_vec(),
+            "peer-search-results",
+            ".AT2 files beside it",
+        ),
+        (
+            "s.csv",
+            spectra_head.as_bytes().to_vec(),
+            "quakespec-output",
+            "spectra.csv",
+        ),
+        (
+            "stations.csv",
+            b"station,lat,lon\nABC,41.0,142.5\nDEF,40.1,141.9\n".to_vec(),
+            "table",
+            "columns station, lat, lon",
+        ),
+        (
+            "u16.csv",
+            b"\xff\xfe0\x00,\x001\x00\n\x00".to_vec(),
+            "utf-16",
+            "UTF-8",
+        ),
+    ];
+    for (name, bytes, label, words) in cases {
+        let r = not_record_of(read_bytes(Path::new(name), &bytes, &o), name);
+        assert_eq!(r.label(), label, "{name}: {r}");
+        assert!(r.to_string().contains(words), "{name}: {r}");
+    }
+    // quakespec's own outputs, as the baseline run wrote them.
+    for (file, words) in [
+        ("spectra.csv", "spectra.csv"),
+        ("records.csv", "records.csv"),
+        ("suite.csv", "suite.csv"),
+        ("elcentro_chopra.csv", "per-record spectra"),
+        ("elcentro_chopra.tripartite.csv", "tripartite"),
+    ] {
+        let p = baseline.join(file);
+        let Ok(bytes) = std::fs::read(&p) else {
+            eprintln!("skipping {}: not on this machine", p.display());
+            continue;
+        };
+        let r = not_record_of(read_bytes(&p, &bytes, &o), file);
+        assert!(r.to_string().contains(words), "{file}: {r}");
+    }
+}
+
+#[test]
+fn forced_format_names_still_classify_but_content_goes_to_the_reader() {
+    let forced = ReadOptions {
+        format: Some(Format::PeerAt2),
+        ..ReadOptions::default()
+    };
+    // A PEER download read with --format peer-at2: its .VT2 is not a failure.
+    let at2 = sample_bytes("peer_at2/RSN6_IMPVALL.I_I-ELC180-hor1.AT2");
+    assert_eq!(
+        not_record_of(read_bytes(Path::new("a.VT2"), &at2, &forced), "vt2").label(),
+        "companion"
+    );
+    // Prose forced through the PEER reader is the reader's line-numbered failure.
+    let e = failed_of(
+        read_bytes(Path::new("n.AT2"), b"just\nsome\nwords\nhere\n", &forced),
+        "prose",
+    );
+    assert_eq!(e.line, Some(3), "{e}");
+}
+
+#[test]
+fn read_file_refuses_a_file_over_the_size_bound_before_reading_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("huge.AT2");
+    let f = std::fs::File::create(&p).unwrap();
+    // Sparse: no disk used, and read_file must not read it.
+    f.set_len(quakespec::record::MAX_FILE_BYTES + 1).unwrap();
+    let e = failed_of(read_file(&p, &ReadOptions::default()), "huge");
+    assert!(e.message.contains("256 MiB"), "{e}");
+}
+
+#[test]
+fn read_bytes_equals_read_file_on_every_sample() {
+    for (file, _) in sample_files() {
+        let p = records_dir().join(file);
+        let a = records_of(read_file(&p, &ReadOptions::default()), file);
+        let b = records_of(
+            read_bytes(&p, &sample_bytes(file), &ReadOptions::default()),
+            file,
+        );
+        assert_eq!(a, b, "{file}");
+    }
+}

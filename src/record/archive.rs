@@ -148,6 +148,15 @@ impl Walker<'_> {
         }
         let mut bytes = Vec::with_capacity(claimed.unwrap_or(0).min(1 << 20) as usize);
         r.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes)?;
+        // A reader that stops short of the size the header gives has hit the archive's end.
+        if let Some(n) = claimed
+            && (bytes.len() as u64) < n
+        {
+            return Err(io::Error::new(
+                io::ErrorKind::UnexpectedEof,
+                format!("it ends after {} of its {n} bytes", bytes.len()),
+            ));
+        }
         self.total = self.total.saturating_add(bytes.len() as u64);
         if self.total > MAX_ARCHIVE_BYTES {
             let e = ReadError::new(
@@ -194,7 +203,35 @@ impl Walker<'_> {
     }
 
     fn emit(&mut self, source: PathBuf, named: bool, bytes: &[u8]) {
-        let outcome = read_bytes(&source, bytes, self.opts);
+        let full = source.to_string_lossy();
+        let member = full
+            .get(self.archive.as_os_str().len() + 1..)
+            .filter(|_| self.archive.as_os_str() != source.as_os_str())
+            .unwrap_or("");
+        let member_name = member.rsplit('/').next().unwrap_or(member);
+        let outcome = if !member.is_empty()
+            && super::own_file_name(&source).as_deref() != Some(member_name)
+        {
+            // An archive named without an archive extension ("download"): a top-level
+            // member's source "download!x.AT2" does not show where the member's own name
+            // starts, so it is read under a stand-in that does, then given its source back.
+            let mut stand_in = OsString::from(self.archive.as_os_str());
+            stand_in.push(".zip");
+            let stand_in = member_source(Path::new(&stand_in), member);
+            match read_bytes(&stand_in, bytes, self.opts) {
+                FileOutcome::Records(mut rs) => {
+                    rs.iter_mut().for_each(|r| r.source = source.clone());
+                    FileOutcome::Records(rs)
+                }
+                FileOutcome::Failed(mut e) => {
+                    e.path = source.clone();
+                    FileOutcome::Failed(e)
+                }
+                other => other,
+            }
+        } else {
+            read_bytes(&source, bytes, self.opts)
+        };
         (self.each)(SourceOutcome {
             source,
             named,

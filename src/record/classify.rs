@@ -191,7 +191,7 @@ fn list(columns: &[String]) -> String {
 /// Names that never hold an acceleration record. Checked even when `--format` forces a
 /// reader, so a forced run over a PEER download does not fail on its .VT2 files.
 pub fn by_name(source: &Path) -> Option<NotRecord> {
-    let name = source.file_name()?.to_string_lossy().to_ascii_lowercase();
+    let name = super::own_file_name(source)?.to_ascii_lowercase();
     let ext = name.rsplit_once('.').map_or("", |(_, e)| e);
     if name.ends_with("_searchresults.csv") {
         return Some(NotRecord::PeerSearchResults);
@@ -351,9 +351,10 @@ pub fn by_content(text: &str) -> NotRecord {
                 return NotRecord::LongHeader { header_lines };
             }
             if columns == 2
-                && let Some(w) = numeric
-                    .windows(2)
-                    .find(|w| !(w[1].2.unwrap_or(f64::NAN) > w[0].2.unwrap_or(f64::NAN)))
+                && let Some(w) = numeric.windows(2).find(|w| match (w[0].2, w[1].2) {
+                    (Some(a), Some(b)) => b.partial_cmp(&a) != Some(std::cmp::Ordering::Greater),
+                    _ => true,
+                })
             {
                 return NotRecord::TwoColumnsNoTime { line: w[1].0 };
             }
@@ -421,6 +422,7 @@ mod tests {
             Some("peer-search-results")
         );
         assert_eq!(by("book.xlsx"), Some("spreadsheet"));
+        assert_eq!(by("a.zip!README.txt"), Some("documentation"));
         assert_eq!(by("RSN6.AT2"), None);
         assert_eq!(by("x.csv"), None);
     }

@@ -418,10 +418,7 @@ const FORMAT_EXTENSIONS: [&str; 6] = ["at2", "v2", "v2c", "smc", "csv", "txt"];
 /// that only names the format; `channel` (1-based, in file order) is appended as `_<n>` for
 /// multi-channel files. An archive member `a.zip!dir/X.AT2` gets the id of `X.AT2`.
 pub fn record_id(path: &Path, channel: Option<usize>) -> String {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| path.display().to_string());
+    let name = own_file_name(path).unwrap_or_else(|| path.display().to_string());
     let mut base = name.as_str();
     // "X.AT2.gz" is X.AT2, compressed: the id is X.AT2's.
     if let Some((stem, ext)) = base.rsplit_once('.')
@@ -442,6 +439,23 @@ pub fn record_id(path: &Path, channel: Option<usize>) -> String {
         Some(n) => format!("{base}_{n}"),
         None => base.to_string(),
     }
+}
+
+/// A file's own name, without its folder: for an archive member at the archive's top level
+/// (`d/a.zip!x.AT2`, one path component) the member's, `x.AT2`.
+pub fn own_file_name(path: &Path) -> Option<String> {
+    let name = path.file_name()?.to_string_lossy();
+    if let Some((archive, member)) = name.rsplit_once('!') {
+        let archive = archive.to_ascii_lowercase();
+        if !member.is_empty()
+            && [".zip", ".tar", ".tgz", ".gz"]
+                .iter()
+                .any(|e| archive.ends_with(e))
+        {
+            return Some(member.to_string());
+        }
+    }
+    Some(name.into_owned())
 }
 
 /// Make ids unique within a run, in order: a repeated id gets `~2`, `~3`, ...
@@ -474,6 +488,14 @@ mod tests {
         );
         assert_eq!(record_id(Path::new("CE58667.V2"), Some(3)), "CE58667_3");
         assert_eq!(record_id(Path::new("x.csv"), None), "x");
+        // Compressed files and archive members: the id of the file inside.
+        assert_eq!(record_id(Path::new("d/RSN6.AT2.gz"), None), "RSN6");
+        assert_eq!(record_id(Path::new("AICH04.NS2.gz"), None), "AICH04.NS2");
+        assert_eq!(record_id(Path::new("CE58667.V2.GZ"), Some(2)), "CE58667_2");
+        assert_eq!(record_id(Path::new("d/a.zip!x/RSN6.AT2"), None), "RSN6");
+        assert_eq!(record_id(Path::new("d/a.tar.gz!RSN6.AT2"), None), "RSN6");
+        assert_eq!(record_id(Path::new("d/wow!.AT2"), None), "wow!");
+        assert_eq!(record_id(Path::new(".gz"), None), ".gz");
     }
 
     #[test]
