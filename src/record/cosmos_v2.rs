@@ -56,8 +56,25 @@ struct Section {
     layout: Option<FixedLayout>,
 }
 
+/// The file ends before line index `idx`, where the header's counts put the `what` line.
+fn ends_before(path: &Path, lines: &[&str], idx: usize, what: &str) -> Result<(), ReadError> {
+    if idx < lines.len() {
+        return Ok(());
+    }
+    Err(ReadError::new(
+        path,
+        Some(lines.len().max(1)),
+        format!(
+            "the file ends before the {what} line, where the header's line counts put it (line \
+             {}): the file is truncated or a count is wrong",
+            idx.saturating_add(1)
+        ),
+    ))
+}
+
 fn section(path: &Path, lines: &[&str], idx: usize, marker: &str) -> Result<Section, ReadError> {
-    let line = lines.get(idx).copied().unwrap_or("");
+    ends_before(path, lines, idx, &format!("'{marker}'"))?;
+    let line = lines[idx];
     let lower = line.to_ascii_lowercase();
     let err = |msg: String| ReadError::new(path, Some(idx + 1), msg);
     if !lower.contains(marker) {
@@ -127,7 +144,13 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
 
     // The data block of acceleration (a V2 file may also carry velocity/displacement blocks).
     let head_idx = idx;
-    let head = lines.get(head_idx).copied().unwrap_or("");
+    ends_before(
+        path,
+        &lines,
+        head_idx,
+        "acceleration data ('... acceleration pts ...')",
+    )?;
+    let head = lines[head_idx];
     let head_lower = head.to_ascii_lowercase();
     let err = |msg: String| ReadError::new(path, Some(head_idx + 1), msg);
     if !head_lower.contains("acceleration pts") {
