@@ -117,7 +117,11 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
     }
     let backend = AutoBackend::select(args.backend, args.precision, args.method)
         .with_context(|| format!("--backend {}", args.backend))?;
-    let files = record::collect_inputs(&args.inputs)?;
+    let files: Vec<PathBuf> = record::expand_inputs(&args.inputs, std::slice::from_ref(&args.out))
+        .files
+        .into_iter()
+        .map(|f| f.path)
+        .collect();
     anyhow::ensure!(!files.is_empty(), "no files found in the inputs given");
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create output directory {}", args.out.display()))?;
@@ -279,7 +283,7 @@ fn spawn_reader(files: Vec<PathBuf>, opts: ReadOptions, batch: usize) -> mpsc::I
             for (path, outcome) in outcomes {
                 match outcome {
                     FileOutcome::Records(rs) => b.records.extend(rs),
-                    FileOutcome::Unrecognized => b.unrecognized.push(path.clone()),
+                    FileOutcome::NotRecord { .. } => b.unrecognized.push(path.clone()),
                     FileOutcome::Failed(e) => b.failures.push(e.to_string()),
                 }
             }

@@ -24,7 +24,7 @@ pub fn data(path: &str) -> PathBuf {
 fn read_path(p: &Path) -> Option<Vec<Record>> {
     match record::read_file(p, &ReadOptions::default()) {
         FileOutcome::Records(r) => Some(r),
-        FileOutcome::Unrecognized => None,
+        FileOutcome::NotRecord { .. } => None,
         FileOutcome::Failed(e) => panic!("{e}"),
     }
 }
@@ -38,10 +38,10 @@ pub fn read(path: &str) -> Vec<Record> {
 /// Every record of the files under `dir` (relative to data/), files no reader recognizes
 /// (READMEs) left out.
 fn records_under(dir: &str) -> Vec<Record> {
-    record::collect_inputs(&[data(dir)])
-        .unwrap()
+    record::expand_inputs(&[data(dir)], &[])
+        .files
         .iter()
-        .filter_map(|f| read_path(f))
+        .filter_map(|f| read_path(&f.path))
         .flatten()
         .collect()
 }

@@ -289,10 +289,11 @@ fn planning_respects_the_limits() {
 /// The bundled PEER AT2 records, read by the crate's reader (a reader failure fails here).
 fn peer_records() -> Vec<Record> {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/records/peer_at2");
-    let files = crate::record::collect_inputs(&[dir]).unwrap();
+    let files = crate::record::expand_inputs(&[dir], &[]).files;
     assert_eq!(files.len(), 9, "the 9 bundled AT2 records");
     files
         .iter()
+        .map(|f| &f.path)
         .flat_map(
             |p| match crate::record::read_file(p, &ReadOptions::default()) {
                 FileOutcome::Records(r) => r,
