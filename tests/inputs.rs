@@ -191,6 +191,37 @@ fn zip_tar_and_tar_gz_members_are_sources_named_archive_bang_member() {
     }
 }
 
+/// A run's ids depend on every source's name, which it lists before reading: the listing
+/// must name exactly the members reading gives, in the same order, for every kind.
+#[test]
+fn listing_an_archive_names_the_members_reading_gives() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = download(&bytes(AT2), &bytes(AT2_B), &bytes(CSV));
+    let m = members(&m);
+    let tar_bytes = tar(&m);
+    let want: Vec<String> = expected_download("")
+        .into_iter()
+        .map(|(s, _, _)| s.trim_start_matches('!').to_string())
+        .collect();
+    for (name, content) in [
+        ("peer.zip", zip(&m)),
+        ("nied.tar", tar_bytes.clone()),
+        ("nied.tgz", gzip(&tar_bytes)),
+        ("download", gzip(&tar_bytes)),
+    ] {
+        let p = dir.path().join(name);
+        std::fs::write(&p, content).unwrap();
+        assert_eq!(record::archive::list_members(&p), Some(want.clone()), "{name}");
+    }
+    let gz = dir.path().join("RSN1690_NORTH151_SYL090-hor1.AT2.gz");
+    std::fs::write(&gz, gzip(&bytes(AT2))).unwrap();
+    assert_eq!(
+        record::archive::list_members(&gz),
+        Some(vec!["RSN1690_NORTH151_SYL090-hor1.AT2.gz".to_string()])
+    );
+    assert_eq!(record::archive::list_members(&data(AT2)), None);
+}
+
 #[test]
 fn a_gz_of_one_file_is_that_file_with_its_id() {
     let dir = tempfile::tempdir().unwrap();

@@ -98,6 +98,9 @@ struct Walker<'a> {
     opts: &'a ReadOptions,
     total: u64,
     each: &'a mut dyn FnMut(SourceOutcome),
+    /// Listing only ([`list_members`]): the names of the members that would be read, and
+    /// nothing read or passed to `each`.
+    names: Option<Vec<String>>,
 }
 
 impl Walker<'_> {
@@ -140,6 +143,10 @@ impl Walker<'_> {
         claimed: Option<u64>,
         r: &mut dyn Read,
     ) -> io::Result<Continue> {
+        if let Some(names) = &mut self.names {
+            names.push(name.to_string());
+            return Ok(Continue::Yes);
+        }
         if let Some(n) = claimed
             && n > MAX_FILE_BYTES
         {
@@ -275,12 +282,47 @@ pub fn read_archive<R: Read + Seek>(
         opts,
         total: 0,
         each,
+        names: None,
     };
+    walk(&mut w, kind, reader);
+}
+
+fn walk<R: Read + Seek>(w: &mut Walker<'_>, kind: ArchiveKind, reader: R) {
     match kind {
-        ArchiveKind::Zip => read_zip(&mut w, reader),
-        ArchiveKind::Tar => read_tar(&mut w, reader),
-        ArchiveKind::Gzip | ArchiveKind::TarGz => read_gzip(&mut w, kind, reader),
+        ArchiveKind::Zip => read_zip(w, reader),
+        ArchiveKind::Tar => read_tar(w, reader),
+        ArchiveKind::Gzip | ArchiveKind::TarGz => read_gzip(w, kind, reader),
     }
+}
+
+/// The names of the members [`read_archive`] would read from the file at `path`, in the
+/// order it reads them (`dir/x.AT2`; for a `.gz` of one file, the file's own name), without
+/// reading them as records; `None` when the file is not an archive. A zip lists from its
+/// central directory; a tar must be read through (its headers sit between the members). A
+/// damaged archive lists the members before the damage (reading it reports the damage).
+/// A run's record ids depend on every source's name ([`crate::run::ids`]), which is what
+/// this is for.
+pub fn list_members(path: &Path) -> Option<Vec<String>> {
+    let mut file = std::fs::File::open(path).ok()?;
+    let mut head = Vec::with_capacity(DETECT_BYTES);
+    (&mut file)
+        .take(DETECT_BYTES as u64)
+        .read_to_end(&mut head)
+        .ok()?;
+    let kind = detect(path, &head)?;
+    use std::io::Seek as _;
+    file.seek(io::SeekFrom::Start(0)).ok()?;
+    let opts = ReadOptions::default();
+    let mut w = Walker {
+        archive: path,
+        named: false,
+        opts: &opts,
+        total: 0,
+        each: &mut |_| {},
+        names: Some(Vec::new()),
+    };
+    walk(&mut w, kind, io::BufReader::new(file));
+    w.names
 }
 
 /// [`read_archive`] of an archive in memory, outcomes collected (the fuzz target's way in).
