@@ -211,7 +211,11 @@ fn listing_an_archive_names_the_members_reading_gives() {
     ] {
         let p = dir.path().join(name);
         std::fs::write(&p, content).unwrap();
-        assert_eq!(record::archive::list_members(&p), Some(want.clone()), "{name}");
+        assert_eq!(
+            record::archive::list_members(&p),
+            Some(want.clone()),
+            "{name}"
+        );
     }
     let gz = dir.path().join("RSN1690_NORTH151_SYL090-hor1.AT2.gz");
     std::fs::write(&gz, gzip(&bytes(AT2))).unwrap();

@@ -1,32 +1,21 @@
-//! `quakespec compute`: records in, spectra files out.
-//!
-//! Steps: collect the input files -> read them in batches on a reader thread (parsing the
-//! next batch while the backend integrates this one) -> integrate the batch -> spectra ->
-//! write `spectra.csv`, `records/<stem>.csv`, `records.csv` (and plots under `plots/`)
-//! -> one summary line.
+//! `quakespec compute`: records in, spectra files out. The steps are the library's
+//! ([`quakespec::run::execute`]); here the options become a run, its events become lines on
+//! stderr, and its report the summary line and the exit code.
 
-use std::collections::HashMap;
 use std::io::IsTerminal;
 use std::path::PathBuf;
-use std::sync::mpsc;
-use std::time::Instant;
 
 use anyhow::Context;
 use quakespec::grid::{self, OscillatorGrid};
-use quakespec::output::{
-    RecordCsv, RecordFile, RecordPlotFiles, RecordsCsvWriter, RunLayout, SpectraCsvWriter,
-    SpectrumRows, SuiteCsv, SvgFile, TripartiteCsv, WholeFile,
-};
-use quakespec::plot::{self, Axes, PlotFormat, PlotOptions, RecordLabel, SuiteCurves};
-use quakespec::record::{self, FileOutcome, Format, ReadOptions, Record};
+use quakespec::plot::{Axes, PlotFormat, PlotOptions};
+use quakespec::record::{Format, ReadOptions};
 use quakespec::response::gpu::Precision;
-use quakespec::response::{
-    self, AutoBackend, Backend, BackendChoice, Method, ResponseError, ResponseOptions, Substeps,
-};
-use quakespec::spectra;
-use quakespec::stats::SuiteAccumulator;
+use quakespec::response::pipeline::BatchBounds;
+use quakespec::response::{AutoBackend, BackendChoice, Method, ResponseOptions, Substeps};
+use quakespec::run::interrupt::{self, Interrupt};
+use quakespec::run::shard::Shard;
+use quakespec::run::{self, RunConfig, RunEvent, RunReport};
 use quakespec::units::{AccelUnit, LengthUnit};
-use rayon::prelude::*;
 
 use super::Outcome;
 
@@ -73,8 +62,9 @@ pub struct ComputeArgs {
     /// Units of text files whose header does not state them: g, gal (cm/s2), m/s2, ...
     #[arg(long)]
     pub units: Option<AccelUnit>,
-    /// Per-record plots: <record>.tripartite.svg, <record>.spectra.svg, <record>.tripartite.csv.
-    /// png writes PNGs instead of SVGs, both writes both, none writes no plot files.
+    /// Per-record plots in plots/: <record>.tripartite.svg, <record>.spectra.svg,
+    /// <record>.tripartite.csv. png writes PNGs instead of SVGs, both writes both, none writes
+    /// no plot files.
     #[arg(long, default_value = "svg")]
     pub plots: PlotFormat,
     /// Axes of <record>.spectra.svg: log or linear.
@@ -84,161 +74,145 @@ pub struct ComputeArgs {
     /// `quakespec suite` would.
     #[arg(long)]
     pub suite: bool,
-    /// Records per batch handed to the backend.
+    /// Files per batch handed to the backend (a batch also closes at 256 MiB of files).
     /// (1024 records of 8000 samples and 333 oscillators fill an H100's 270,000 threads and
     /// take 65 MB of samples; two batches are in memory at once.)
     #[arg(long, default_value_t = 1024)]
     pub batch: usize,
+    /// Compute only shard I of N (0 <= I < N): input k when k mod N = I, for job arrays
+    /// (I = SLURM_ARRAY_TASK_ID). Join the shards' folders with `quakespec merge`.
+    #[arg(long)]
+    pub shard: Option<Shard>,
+    /// Continue the run in --out that was interrupted: records it finished are carried
+    /// over, not recomputed; refused when the options differ. Starts afresh when --out holds
+    /// no run.
+    #[arg(long)]
+    pub resume: bool,
 }
 
-/// What the reader thread sends: a batch of records and the files it had to skip.
-struct Batch {
-    records: Vec<Record>,
-    failures: Vec<String>,
-    unrecognized: Vec<PathBuf>,
-}
+/// Bytes of files per batch: with two batches in memory and f64 samples about as large as
+/// their text, a few hundred MB whatever the files.
+const BATCH_BYTES: u64 = 256 << 20;
+
+/// Not-a-record lines printed before the rest are only counted (problems.csv lists all).
+const NOT_RECORD_LINES: usize = 20;
 
 pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
+    let cfg = config(&args)?;
+    let backend = AutoBackend::select(args.backend, args.precision, args.method)
+        .with_context(|| format!("--backend {}", args.backend))?;
+    let interrupt = Interrupt::install().context("cannot install the Ctrl-C handler")?;
+    let progress = progress_bar();
+    let mut not_records = 0;
+    let report = run::execute(&cfg, &backend, &interrupt, &mut |e| match e {
+        RunEvent::Failed { message, .. } => {
+            progress.suspend(|| eprintln!("error: {message} (skipped)"))
+        }
+        RunEvent::NotRecord { source, reason } => {
+            not_records += 1;
+            if not_records <= NOT_RECORD_LINES {
+                progress.suspend(|| eprintln!("not a record: {source}: {reason}"));
+            } else if not_records == NOT_RECORD_LINES + 1 {
+                progress
+                    .suspend(|| eprintln!("not a record: more files; problems.csv lists them all"));
+            }
+        }
+        RunEvent::Note(n) => progress.suspend(|| eprintln!("note: {n}")),
+        RunEvent::Warning(w) => progress.suspend(|| eprintln!("warning: {w}")),
+        RunEvent::Progress { done, total } => {
+            progress.set_length(total as u64);
+            progress.set_position(done as u64);
+        }
+    })
+    .with_context(|| format!("compute --out {}", args.out.display()))?;
+    progress.finish_and_clear();
+    eprintln!("{}", summary(&report));
+    Ok(outcome(&report, cfg.shard.count))
+}
+
+/// The options, checked, as a run.
+fn config(args: &ComputeArgs) -> anyhow::Result<RunConfig> {
     let grid = OscillatorGrid::new(
         grid::parse_periods(&args.periods).context("--periods")?,
         grid::parse_dampings(&args.damping).context("--damping")?,
     )?;
-    let opts = response_options(&args)?;
-    let read_opts = ReadOptions {
-        format: args.format,
-        dt_s: args.dt,
-        units: args.units,
-    };
     if let Some(dt) = args.dt {
         anyhow::ensure!(
             dt > 0.0 && dt.is_finite(),
             "--dt {dt}: the time step must be a positive number of seconds"
         );
     }
-    let backend = AutoBackend::select(args.backend, args.precision, args.method)
-        .with_context(|| format!("--backend {}", args.backend))?;
-    let files: Vec<PathBuf> = record::expand_inputs(&args.inputs, std::slice::from_ref(&args.out))
-        .files
-        .into_iter()
-        .map(|f| f.path)
-        .collect();
-    anyhow::ensure!(!files.is_empty(), "no files found in the inputs given");
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create output directory {}", args.out.display()))?;
-
-    let plot_opts = PlotOptions {
-        format: args.plots,
-        axes: args.axes,
+    anyhow::ensure!(args.batch >= 1, "--batch 0: give at least 1 file per batch");
+    Ok(RunConfig {
+        inputs: args.inputs.clone(),
+        out: args.out.clone(),
+        grid,
+        response: response_options(args)?,
+        read: ReadOptions {
+            format: args.format,
+            dt_s: args.dt,
+            units: args.units,
+        },
         length_unit: args.length_unit,
-    };
-    let started = Instant::now();
-    let progress = progress_bar(files.len() as u64);
-    let batches = spawn_reader(files, read_opts, args.batch.max(1));
+        plots: PlotOptions {
+            format: args.plots,
+            axes: args.axes,
+            length_unit: args.length_unit,
+        },
+        suite: args.suite,
+        shard: args.shard.unwrap_or(Shard::WHOLE),
+        resume: args.resume,
+        batch: BatchBounds {
+            items: args.batch,
+            weight: BATCH_BYTES,
+        },
+    })
+}
 
-    let layout = RunLayout::new(&args.out);
-    let mut spectra_out = SpectraCsvWriter::create(&layout.spectra_csv(), args.length_unit)?;
-    let mut records_out = RecordsCsvWriter::create(&layout.records_csv(), args.length_unit)?;
-    let mut suite = args
-        .suite
-        .then(|| (SuiteAccumulator::new(args.length_unit), SuiteCurves::new()));
-    let mut seen_ids = HashMap::new();
-    let (mut done, mut failed, mut steps) = (0_usize, 0_usize, 0_u64);
-    for batch in batches {
-        for f in &batch.failures {
-            progress.suspend(|| eprintln!("error: {f} (record skipped)"));
-            failed += 1;
-        }
-        for p in &batch.unrecognized {
-            progress.suspend(|| {
-                eprintln!(
-                    "skipped: {}: no reader recognizes this file (use --format to force one)",
-                    p.display()
-                )
-            });
-        }
-        let mut records = batch.records;
-        for r in &mut records {
-            r.id = record::make_ids_unique(&mut seen_ids, &r.id);
-        }
-        let computed = backend.compute_batch(&records, &grid, &opts)?;
-        if let Some(f) = &computed.fallback {
-            progress.suspend(|| eprintln!("warning: {f}"));
-        }
-        let results = computed.peaks;
-        // Spectra, per-record files and plots are independent per record and cost more than
-        // the integration on a GPU: build them in parallel, then append the tidy files in
-        // record order.
-        type Done = (SpectrumRows, Option<Vec<spectra::SpectrumPoint>>);
-        let written: Vec<(&Record, Result<Done, ResponseError>)> = records
-            .par_iter()
-            .zip(results)
-            .map(|(r, res)| -> anyhow::Result<_> {
-                let Ok(peaks) = res else {
-                    return Ok((r, Err(res.unwrap_err())));
-                };
-                let points = spectra::from_peaks(&grid, &peaks);
-                let rows = SpectrumRows::new(&points, args.length_unit);
-                RecordCsv(&rows).write(&layout.record_file(&r.id, RecordFile::SpectraCsv))?;
-                if let Some(plots) = plot::record_plots(&RecordLabel::from(r), &points, &plot_opts)?
-                {
-                    let tripartite = TripartiteCsv {
-                        points: &points,
-                        unit: args.length_unit,
-                    };
-                    RecordPlotFiles {
-                        plots: &plots,
-                        tripartite,
-                    }
-                    .write(&layout, &r.id)?;
-                }
-                Ok((r, Ok((rows, args.suite.then_some(points)))))
-            })
-            .collect::<anyhow::Result<_>>()?;
-        for (r, res) in written {
-            match res {
-                Ok((rows, points)) => {
-                    spectra_out.write_rows(&r.id, &rows)?;
-                    if let (Some((acc, curves)), Some(points)) = (&mut suite, points) {
-                        acc.add_record(&r.id, &points)?;
-                        curves.add_record(&points);
-                    }
-                    records_out.write_record(r)?;
-                    steps +=
-                        response::oscillator_steps(std::slice::from_ref(r), &grid, opts.tail_s);
-                    done += 1;
-                }
-                Err(e) => {
-                    progress.suspend(|| {
-                        eprintln!("error: {}: {e} (record skipped)", r.source.display())
-                    });
-                    failed += 1;
-                }
-            }
-        }
-        progress.inc((records.len() + batch.failures.len() + batch.unrecognized.len()) as u64);
-    }
-    spectra_out.finish()?;
-    records_out.finish()?;
-    progress.finish_and_clear();
-    if let Some((acc, curves)) = suite
-        && done > 0
-    {
-        let stats = acc.finish()?;
-        SuiteCsv(&stats).write(&layout.suite_csv())?;
-        SvgFile(&plot::suite_svg(&curves, &stats, "Suite", None)).write(&layout.suite_svg())?;
-    }
-    let secs = started.elapsed().as_secs_f64();
-    eprintln!(
-        "{done} records done, {failed} failed; {steps} oscillator-steps in {secs:.3} s = {:.3e} oscillator-steps/s; backend {} ({})",
-        steps as f64 / secs.max(1e-9),
-        backend.describe(),
-        backend.reason()
-    );
-    Ok(if failed > 0 {
+/// The closing line: what was done, how fast, on what.
+fn summary(r: &RunReport) -> String {
+    let carried = if r.carried_over > 0 {
+        format!(
+            " ({} computed, {} carried over from the interrupted run)",
+            r.computed, r.carried_over
+        )
+    } else {
+        String::new()
+    };
+    let stopped = match r.interrupted {
+        Some(sig) => format!(
+            "interrupted by {}: the records above are written, the rest are not (finish with --resume); ",
+            interrupt::signal_name(sig)
+        ),
+        None => String::new(),
+    };
+    format!(
+        "{stopped}{} records done{carried}, {} failed, {} not records; {} oscillator-steps in {:.3} s = {:.3e} oscillator-steps/s; backend {} ({})",
+        r.records(),
+        r.failed,
+        r.not_records,
+        r.oscillator_steps,
+        r.seconds,
+        r.oscillator_steps as f64 / r.seconds.max(1e-9),
+        r.backend,
+        r.backend_reason
+    )
+}
+
+/// Exit codes: 130/143 interrupted, 1 some inputs failed, 2 no record computed (nothing in
+/// the inputs was a record), 0 all good.
+/// (A shard can hold no record of the run's: its outputs are still complete.)
+fn outcome(r: &RunReport, shard_count: usize) -> Outcome {
+    if let Some(sig) = r.interrupted {
+        Outcome::Interrupted(interrupt::exit_code(sig))
+    } else if r.failed > 0 {
         Outcome::SomeFailed
+    } else if r.records() == 0 && shard_count == 1 {
+        eprintln!("error: no records in the inputs given");
+        Outcome::NothingComputed
     } else {
         Outcome::AllGood
-    })
+    }
 }
 
 fn response_options(args: &ComputeArgs) -> anyhow::Result<ResponseOptions> {
@@ -263,44 +237,12 @@ fn response_options(args: &ComputeArgs) -> anyhow::Result<ResponseOptions> {
     })
 }
 
-/// Read files on a separate thread, a batch at a time, so parsing overlaps integration and
-/// at most two batches of records are in memory at once (the channel holds one).
-fn spawn_reader(files: Vec<PathBuf>, opts: ReadOptions, batch: usize) -> mpsc::IntoIter<Batch> {
-    let (tx, rx) = mpsc::sync_channel::<Batch>(1);
-    std::thread::spawn(move || {
-        for chunk in files.chunks(batch) {
-            // Parse the files of a batch in parallel (rayon keeps file order), so parsing keeps
-            // up with a GPU that integrates a batch in milliseconds.
-            let outcomes: Vec<(&PathBuf, FileOutcome)> = chunk
-                .par_iter()
-                .map(|p| (p, record::read_file(p, &opts)))
-                .collect();
-            let mut b = Batch {
-                records: Vec::new(),
-                failures: Vec::new(),
-                unrecognized: Vec::new(),
-            };
-            for (path, outcome) in outcomes {
-                match outcome {
-                    FileOutcome::Records(rs) => b.records.extend(rs),
-                    FileOutcome::NotRecord { .. } => b.unrecognized.push(path.clone()),
-                    FileOutcome::Failed(e) => b.failures.push(e.to_string()),
-                }
-            }
-            if tx.send(b).is_err() {
-                return;
-            }
-        }
-    });
-    rx.into_iter()
-}
-
-fn progress_bar(len: u64) -> indicatif::ProgressBar {
+fn progress_bar() -> indicatif::ProgressBar {
     if std::io::stderr().is_terminal() {
-        let pb = indicatif::ProgressBar::new(len);
+        let pb = indicatif::ProgressBar::new(0);
         pb.set_style(
             indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} files {elapsed_precise} eta {eta}",
+                "{bar:40} {pos}/{len} inputs {elapsed_precise} eta {eta}",
             )
             .expect("static template"),
         );

@@ -4,6 +4,7 @@
 mod bench;
 mod compute;
 mod design;
+mod merge;
 mod plot;
 mod scale;
 mod suite;
@@ -27,6 +28,8 @@ pub struct Cli {
 pub enum Command {
     /// Compute response spectra of record files (and write CSVs and plots).
     Compute(compute::ComputeArgs),
+    /// Join the output folders of a sharded run (compute --shard I/N) into one.
+    Merge(merge::MergeArgs),
     /// Measure oscillator-steps per second on a fixed synthetic workload.
     Bench(bench::BenchArgs),
     /// Plot spectra from an existing spectra.csv without recomputing.
@@ -45,6 +48,10 @@ pub enum Outcome {
     AllGood,
     /// Some records failed (reported, skipped); the rest were written.
     SomeFailed,
+    /// Nothing in the inputs was a record: nothing was computed.
+    NothingComputed,
+    /// Stopped by a signal after committing what was done: the shell's 128 + signal.
+    Interrupted(u8),
 }
 
 impl Outcome {
@@ -52,6 +59,8 @@ impl Outcome {
         match self {
             Outcome::AllGood => ExitCode::SUCCESS,
             Outcome::SomeFailed => ExitCode::from(1),
+            Outcome::NothingComputed => ExitCode::from(2),
+            Outcome::Interrupted(code) => ExitCode::from(code),
         }
     }
 }
@@ -68,6 +77,7 @@ pub fn path_list(paths: &[std::path::PathBuf]) -> String {
 pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
     match cli.command {
         Command::Compute(a) => compute::run(a),
+        Command::Merge(a) => merge::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Plot(a) => plot::run(a),
         Command::Suite(a) => suite::run(a),

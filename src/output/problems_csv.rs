@@ -3,9 +3,8 @@
 //! through afterwards (the same lines went to stderr as they happened).
 //!
 //! `status` is `failed` (a record file that could not be read or computed: the run's exit
-//! code is 1), `not_a_record` (a file in a folder or archive that is plainly not an
-//! acceleration record: counted, not a failure) or `duplicate` (a file reached twice,
-//! computed once).
+//! code is 1) or `not_a_record` (a file in a folder or archive that is plainly not an
+//! acceleration record: counted, not a failure).
 
 use std::path::Path;
 
@@ -16,7 +15,6 @@ use super::{OutputError, atomic::AtomicFile};
 pub enum ProblemStatus {
     Failed,
     NotARecord,
-    Duplicate,
 }
 
 impl ProblemStatus {
@@ -24,7 +22,6 @@ impl ProblemStatus {
         match self {
             ProblemStatus::Failed => "failed",
             ProblemStatus::NotARecord => "not_a_record",
-            ProblemStatus::Duplicate => "duplicate",
         }
     }
 }

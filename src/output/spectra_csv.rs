@@ -226,20 +226,49 @@ fn for_each_row(
         for (k, slot) in v.iter_mut().enumerate() {
             *slot = row.number(k + 1)?;
         }
-        each(
-            row.field(0),
-            SpectrumPoint {
-                damping: v[0],
-                period_s: v[1],
-                sd_m: unit.to_m(v[2]),
-                sv_mps: unit.to_m(v[3]),
-                sa_mps2: v[4] * G_MPS2,
-                psv_mps: unit.to_m(v[5]),
-                psa_mps2: v[6] * G_MPS2,
-            },
-        );
+        each(row.field(0), point_from_fields(v, unit));
     }
     Ok(unit)
+}
+
+/// A row's seven value fields (after `record`), in the file's units, back in SI.
+fn point_from_fields(v: [f64; FIELDS], unit: LengthUnit) -> SpectrumPoint {
+    SpectrumPoint {
+        damping: v[0],
+        period_s: v[1],
+        sd_m: unit.to_m(v[2]),
+        sv_mps: unit.to_m(v[3]),
+        sa_mps2: v[4] * G_MPS2,
+        psv_mps: unit.to_m(v[5]),
+        psa_mps2: v[6] * G_MPS2,
+    }
+}
+
+/// The points of spectra.csv rows taken back raw ([`crate::run::rows`]), for the suite
+/// statistics of records a resumed run carries over. `Err` names the bad field.
+pub fn points_from_raw(
+    rows: &[csv::ByteRecord],
+    unit: LengthUnit,
+) -> Result<Vec<SpectrumPoint>, String> {
+    rows.iter()
+        .map(|r| {
+            let mut v = [0.0_f64; FIELDS];
+            for (k, slot) in v.iter_mut().enumerate() {
+                let f = r.get(k + 1).unwrap_or_default();
+                *slot = std::str::from_utf8(f)
+                    .ok()
+                    .and_then(|t| t.parse().ok())
+                    .ok_or_else(|| {
+                        format!(
+                            "field {} '{}' is not a number",
+                            k + 2,
+                            String::from_utf8_lossy(f)
+                        )
+                    })?;
+            }
+            Ok(point_from_fields(v, unit))
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -191,7 +191,29 @@ pub fn excitation(record: &Record, tail_s: f64) -> std::borrow::Cow<'_, [f64]> {
     }
 }
 
-/// Number of zero samples a tail of `tail_s` adds at step `dt_s` (rounded up).
+/// The most samples (record plus tail) one record is integrated over: 2^27, 134 million,
+/// a day and a half at 1 kHz, 1 GiB as f64. Far beyond any strong-motion record; it keeps
+/// a `--tail` typo (1e12 s) from asking for terabytes.
+pub const MAX_EXCITATION_SAMPLES: usize = 1 << 27;
+
+/// Refuse a record whose samples and tail exceed [`MAX_EXCITATION_SAMPLES`], before anything
+/// is allocated for it.
+pub fn check_excitation(record: &Record, tail_s: f64) -> Result<(), ResponseError> {
+    let total = record
+        .npts()
+        .saturating_add(tail_samples(record.dt_s, tail_s));
+    if total > MAX_EXCITATION_SAMPLES {
+        return Err(ResponseError::Unsupported(format!(
+            "{} samples plus a {tail_s} s tail at dt = {} s make {total} samples, more than the              {MAX_EXCITATION_SAMPLES} quakespec integrates per record: give a shorter --tail",
+            record.npts(),
+            record.dt_s
+        )));
+    }
+    Ok(())
+}
+
+/// Number of zero samples a tail of `tail_s` adds at step `dt_s` (rounded up; saturates for
+/// absurd tails, which [`check_excitation`] refuses).
 pub fn tail_samples(dt_s: f64, tail_s: f64) -> usize {
     if tail_s > 0.0 {
         (tail_s / dt_s - 1e-9).ceil() as usize

@@ -26,6 +26,8 @@ pub struct IdPlan {
     source_ids: Vec<Vec<String>>,
     /// Every source id of the run, lower-cased, for the channel rule.
     all: HashSet<String>,
+    /// The names the plan was built from.
+    names: Vec<Vec<String>>,
 }
 
 impl IdPlan {
@@ -48,12 +50,23 @@ impl IdPlan {
             .flatten()
             .map(|s| s.to_lowercase())
             .collect();
-        IdPlan { source_ids, all }
+        IdPlan {
+            source_ids,
+            all,
+            names: names.to_vec(),
+        }
     }
 
     /// The unique id of source `member` of input `input`, if the plan has it.
     pub fn source_id(&self, input: usize, member: usize) -> Option<&str> {
         self.source_ids.get(input)?.get(member).map(String::as_str)
+    }
+
+    /// The index of the member of input `input` named `name`, the first at or after `from`
+    /// (an archive can hold a name twice; its members come in listing order).
+    pub fn member_index(&self, input: usize, name: &str, from: usize) -> Option<usize> {
+        let names = self.names.get(input)?;
+        (from..names.len()).find(|&j| names[j] == name)
     }
 
     /// Give the records read from one source their run ids. The readers name a record

@@ -3,6 +3,7 @@
 //! the output folder ([`manifest`]) so `--resume` and `merge` can check they continue the
 //! same run, and stopping cleanly on a signal ([`interrupt`]).
 
+pub mod execute;
 pub mod ids;
 pub mod interrupt;
 pub mod manifest;
@@ -10,3 +11,5 @@ pub mod merge;
 pub mod rows;
 pub mod shard;
 pub mod suite;
+
+pub use execute::{RunConfig, RunError, RunEvent, RunReport, execute};

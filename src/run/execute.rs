@@ -1,0 +1,752 @@
+//! A compute run, from the command line's paths to a consistent output folder.
+//!
+//! Steps: expand the inputs (folders walked, archives listed) -> the record ids of the whole
+//! run ([`IdPlan`]) -> this shard's inputs -> what an interrupted run already finished
+//! (`--resume`) -> read ahead in batches ([`ReadAhead`]) -> integrate each batch
+//! ([`compute_isolated`]) -> per-record files and plots in parallel, then the tidy files in
+//! input order -> run.json.
+//!
+//! Every input ends up counted once: computed, carried over from the interrupted run,
+//! failed (reported, listed in problems.csv, exit code 1) or not a record (found in a
+//! folder or archive and plainly not an acceleration record: counted, listed). A panic
+//! while reading or integrating one input fails that input alone.
+
+use std::collections::{HashMap, HashSet};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::ids::IdPlan;
+use super::interrupt::Interrupt;
+use super::manifest::{Manifest, Settings, Status, Written, digest_paths};
+use super::rows::RecordRows;
+use super::shard::Shard;
+use super::suite::{SuiteBuilder, SuiteOutputError};
+use crate::grid::OscillatorGrid;
+use crate::output::{
+    OutputError, ProblemStatus, ProblemsCsvWriter, RecordCsv, RecordFile, RecordPlotFiles,
+    RecordsCsvWriter, RunJson, RunLayout, SpectraCsvWriter, SpectrumRows, TripartiteCsv, WholeFile,
+    spectra_csv,
+};
+use crate::plot::{self, PlotError, PlotOptions, RecordLabel};
+use crate::record::{self, FileOutcome, InputFile, ReadOptions, Record, SourceOutcome, archive};
+use crate::response::pipeline::{BatchBounds, ReadAhead, compute_isolated};
+use crate::response::{
+    self, AutoBackend, Backend, ResponseError, ResponseOptions, Substeps, check_excitation,
+};
+use crate::spectra::{self, SpectrumPoint};
+use crate::units::LengthUnit;
+
+/// Everything a run is asked to do.
+#[derive(Debug, Clone)]
+pub struct RunConfig {
+    /// Files, folders and archives, as given.
+    pub inputs: Vec<PathBuf>,
+    pub out: PathBuf,
+    pub grid: OscillatorGrid,
+    pub response: ResponseOptions,
+    pub read: ReadOptions,
+    pub length_unit: LengthUnit,
+    pub plots: PlotOptions,
+    pub suite: bool,
+    pub shard: Shard,
+    /// Continue the run in `out`, skipping the records it finished.
+    pub resume: bool,
+    pub batch: BatchBounds,
+}
+
+impl RunConfig {
+    /// The options that decide what the run writes (run.json), as names.
+    pub fn settings(&self) -> Settings {
+        Settings {
+            inputs: self
+                .inputs
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect(),
+            periods_s: self.grid.periods_s.clone(),
+            dampings: self.grid.dampings.clone(),
+            method: self.response.method.name().into(),
+            substeps: match self.response.substeps {
+                Substeps::Auto => "auto".into(),
+                Substeps::Fixed(n) => n.to_string(),
+            },
+            tail_s: self.response.tail_s,
+            length_unit: self.length_unit.to_string(),
+            format: self.read.format.map(|f| f.name().to_string()),
+            dt_s: self.read.dt_s,
+            units: self.read.units.map(|u| u.name().to_string()),
+            plots: self.plots.format.to_string(),
+            axes: self.plots.axes.to_string(),
+            suite: self.suite,
+        }
+    }
+}
+
+/// What happened, as it happens (the command line prints these).
+#[derive(Debug, Clone, Copy)]
+pub enum RunEvent<'a> {
+    /// An input could not be read or computed; it is skipped.
+    Failed { source: &'a str, message: &'a str },
+    /// A file in a folder or archive that is not an acceleration record.
+    NotRecord { source: &'a str, reason: &'a str },
+    /// Worth saying, not a problem (a file reached twice, a resumed run).
+    Note(&'a str),
+    /// The GPU failed and the run went on on the CPU.
+    Warning(&'a str),
+    /// Inputs of this shard handled so far.
+    Progress { done: usize, total: usize },
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunReport {
+    /// Records computed by this run.
+    pub computed: usize,
+    /// Records carried over from the interrupted run (`--resume`).
+    pub carried_over: usize,
+    /// Inputs that failed (files, archive members, records).
+    pub failed: usize,
+    /// Files found in folders or archives that are not records.
+    pub not_records: usize,
+    /// Inputs of this shard.
+    pub inputs: usize,
+    pub oscillator_steps: u64,
+    pub seconds: f64,
+    pub backend: String,
+    pub backend_reason: String,
+    /// The signal that stopped the run, if one did.
+    pub interrupted: Option<i32>,
+}
+
+impl RunReport {
+    /// Records in the output folder.
+    pub fn records(&self) -> usize {
+        self.computed + self.carried_over
+    }
+}
+
+/// A run that could not be carried out (as opposed to records that failed, which a run
+/// counts and goes on).
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    #[error(transparent)]
+    Suite(#[from] SuiteOutputError),
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    #[error(
+        "--resume: the run in {dir} was made with other options ({}): give the same options, or run without --resume to start again",
+        .differences.join("; ")
+    )]
+    ResumeMismatch {
+        dir: PathBuf,
+        differences: Vec<String>,
+    },
+}
+
+/// A source to read, or a plain file the interrupted run finished (not read again).
+enum Got {
+    Source(SourceOutcome),
+    Finished,
+}
+
+/// One place in the output order.
+enum Slot {
+    /// Rows to copy from the interrupted run.
+    Copy {
+        input: usize,
+        source: String,
+        ids: Vec<String>,
+    },
+    /// Record `index` of the batch, computed now.
+    Compute { input: usize, index: usize },
+}
+
+/// What an interrupted run finished: its sources whose every record is written (and has
+/// its file), with their ids in order, and its tidy files to copy them from.
+struct Carried {
+    sources: HashMap<String, Vec<String>>,
+    spectra: RecordRows,
+    records: RecordRows,
+}
+
+/// Run `cfg` on `backend`, stopping cleanly when `interrupt` is raised. `on` hears of
+/// every failure, non-record, note and batch as it happens.
+pub fn execute(
+    cfg: &RunConfig,
+    backend: &AutoBackend,
+    interrupt: &Interrupt,
+    on: &mut dyn FnMut(RunEvent<'_>),
+) -> Result<RunReport, RunError> {
+    let started = Instant::now();
+    let layout = RunLayout::new(&cfg.out);
+    std::fs::create_dir_all(&cfg.out).map_err(|e| OutputError::io(&cfg.out, e))?;
+    let settings = cfg.settings();
+
+    let expanded = record::expand_inputs(&cfg.inputs, std::slice::from_ref(&cfg.out));
+    let names: Vec<Option<Vec<String>>> = expanded
+        .files
+        .par_iter()
+        .map(|f| archive::list_members(&f.path))
+        .collect();
+    let plan = IdPlan::new(
+        &names
+            .iter()
+            .zip(&expanded.files)
+            .map(|(n, f)| {
+                n.clone()
+                    .unwrap_or_else(|| vec![f.path.to_string_lossy().into_owned()])
+            })
+            .collect::<Vec<_>>(),
+    );
+    let digest = digest_paths(
+        expanded
+            .files
+            .iter()
+            .map(|f| f.path.to_str().unwrap_or("\u{fffd}")),
+    );
+
+    let previous = RunJson::read(&layout.run_json())?;
+    let carried = carried_over(cfg, &layout, &settings, previous, on)?;
+    // Suite files are written when a run completes; an earlier run's must not outlive a
+    // run that is interrupted or does not ask for them.
+    for f in [layout.suite_csv(), layout.suite_svg()] {
+        remove_if_there(&f)?;
+    }
+
+    let mut manifest = Manifest {
+        quakespec: env!("CARGO_PKG_VERSION").into(),
+        status: Status::Running,
+        settings,
+        shard: cfg.shard,
+        run_inputs: expanded.files.len(),
+        run_digest: digest,
+        backend: backend.describe(),
+        written: Vec::new(),
+        failed_sources: Vec::new(),
+    };
+    RunJson(&manifest).write(&layout.run_json())?;
+
+    let mut out = Outputs {
+        spectra: SpectraCsvWriter::create(&layout.spectra_csv(), cfg.length_unit)?,
+        records: RecordsCsvWriter::create(&layout.records_csv(), cfg.length_unit)?,
+        problems: ProblemsCsvWriter::create(&layout.problems_csv())?,
+        suite: cfg.suite.then(|| SuiteBuilder::new(cfg.length_unit)),
+        report: RunReport {
+            computed: 0,
+            carried_over: 0,
+            failed: 0,
+            not_records: 0,
+            inputs: 0,
+            oscillator_steps: 0,
+            seconds: 0.0,
+            backend: String::new(),
+            backend_reason: String::new(),
+            interrupted: None,
+        },
+        failed_sources: Vec::new(),
+        written: Vec::new(),
+    };
+
+    // Expansion problems belong to the whole run: shard 0 reports them, so a merge counts
+    // each once.
+    if cfg.shard.index == 0 {
+        for e in &expanded.failures {
+            out.fail(&e.path.display().to_string(), &e.to_string(), on)?;
+        }
+        for n in &expanded.notes {
+            on(RunEvent::Note(&n.to_string()));
+        }
+    }
+
+    let mut carried = carried;
+    let items: Vec<(usize, InputFile, bool)> = expanded
+        .files
+        .into_iter()
+        .enumerate()
+        .filter(|(k, _)| cfg.shard.includes(*k))
+        .map(|(k, f)| {
+            let finished = names[k].is_none()
+                && carried
+                    .as_ref()
+                    .is_some_and(|c| c.sources.contains_key(f.path.to_string_lossy().as_ref()));
+            (k, f, finished)
+        })
+        .collect();
+    out.report.inputs = items.len();
+    // An archive is read alone, as a stream (its weight beyond any bound).
+    let weights: Vec<u64> = items
+        .iter()
+        .map(|(k, f, _)| match names[*k] {
+            Some(_) => u64::MAX,
+            None => std::fs::metadata(&f.path).map_or(0, |m| m.len()),
+        })
+        .collect();
+    let read_opts = cfg.read.clone();
+    let item_inputs: Vec<(usize, bool)> = items
+        .iter()
+        .map(|(k, _, _)| (*k, names[*k].is_some()))
+        .collect();
+    let item_paths: Vec<PathBuf> = items.iter().map(|(_, f, _)| f.path.clone()).collect();
+    let batches = ReadAhead::start(
+        items,
+        &weights,
+        cfg.batch,
+        interrupt.clone(),
+        move |(_, input, finished): &(usize, InputFile, bool), emit: &mut dyn FnMut(Got)| {
+            if *finished {
+                emit(Got::Finished);
+            } else {
+                record::read_input_each(input, &read_opts, &mut |s| emit(Got::Source(s)));
+            }
+        },
+        |g: &Got| match g {
+            Got::Source(SourceOutcome {
+                outcome: FileOutcome::Records(rs),
+                ..
+            }) => rs.iter().map(|r| r.npts() as u64 * 8).sum(),
+            _ => 0,
+        },
+    );
+
+    let mut member_cursor: HashMap<usize, usize> = HashMap::new();
+    let mut ids_given: HashSet<String> = HashSet::new();
+    let mut seen_items: HashSet<usize> = HashSet::new();
+    let mut warned = false;
+    for batch in batches {
+        let mut slots = Vec::new();
+        let mut records: Vec<Record> = Vec::new();
+        for (i, got) in batch {
+            seen_items.insert(i);
+            let (input, is_archive) = item_inputs[i];
+            let path = &item_paths[i];
+            let so = match got {
+                Err(p) => {
+                    out.fail(&path.display().to_string(), &p.to_string(), on)?;
+                    continue;
+                }
+                Ok(Got::Finished) => {
+                    let source = path.to_string_lossy().into_owned();
+                    let ids = carried
+                        .as_ref()
+                        .and_then(|c| c.sources.get(&source))
+                        .cloned()
+                        .unwrap_or_default();
+                    slots.push(Slot::Copy { input, source, ids });
+                    continue;
+                }
+                Ok(Got::Source(so)) => so,
+            };
+            let source = so.source.to_string_lossy().into_owned();
+            match so.outcome {
+                FileOutcome::Records(mut rs) => {
+                    let name = member_name(path, &so.source, is_archive);
+                    let from = member_cursor.get(&input).copied().unwrap_or(0);
+                    match plan.member_index(input, &name, from) {
+                        Some(j) => {
+                            member_cursor.insert(input, j + 1);
+                            plan.assign(input, j, &name, &mut rs);
+                        }
+                        // Not listed (a damaged archive lists less than it reads): the
+                        // reader's id, made unique below.
+                        None => {}
+                    }
+                    for r in &mut rs {
+                        r.id = unique_in_run(&mut ids_given, &r.id);
+                    }
+                    let carried_ids = carried.as_ref().and_then(|c| c.sources.get(&source));
+                    if let Some(ids) = carried_ids
+                        && ids.iter().eq(rs.iter().map(|r| &r.id))
+                    {
+                        slots.push(Slot::Copy {
+                            input,
+                            source,
+                            ids: ids.clone(),
+                        });
+                        continue;
+                    }
+                    for r in rs {
+                        match check_excitation(&r, cfg.response.tail_s) {
+                            Ok(()) => {
+                                slots.push(Slot::Compute {
+                                    input,
+                                    index: records.len(),
+                                });
+                                records.push(r);
+                            }
+                            Err(e) => out.fail(&source, &format!("{}: {e}", r.id), on)?,
+                        }
+                    }
+                }
+                FileOutcome::NotRecord { reason } => {
+                    let reason = reason.to_string();
+                    if so.named {
+                        // The user named it: not computing it is a failure.
+                        out.fail(
+                            &source,
+                            &format!(
+                                "{source}: {reason} (named on the command line, so this run fails)"
+                            ),
+                            on,
+                        )?;
+                    } else {
+                        out.not_record(&source, &reason, on)?;
+                    }
+                }
+                FileOutcome::Failed(e) => out.fail(&source, &e.to_string(), on)?,
+            }
+        }
+
+        let results = match compute_isolated(backend, &records, &cfg.grid, &cfg.response) {
+            Ok(r) => r,
+            Err(e) => records.iter().map(|_| Err(e.clone())).collect(),
+        };
+        if !warned && let Some(f) = backend.fallback() {
+            warned = true;
+            on(RunEvent::Warning(&f.to_string()));
+        }
+        let finished = record_files(cfg, &layout, &records, results)?;
+        let mut finished: Vec<Option<Finished>> = finished.into_iter().map(Some).collect();
+        for slot in slots {
+            match slot {
+                Slot::Copy { input, source, ids } => {
+                    let c = carried
+                        .as_mut()
+                        .expect("a copy slot comes from a resumed run");
+                    out.copy(c, input, &source, &ids, cfg.length_unit)?;
+                }
+                Slot::Compute { input, index } => {
+                    let r = &records[index];
+                    match finished[index].take().expect("each record written once") {
+                        Ok((rows, points)) => {
+                            out.write(input, r, &rows, points.as_deref())?;
+                            out.report.oscillator_steps += response::oscillator_steps(
+                                std::slice::from_ref(r),
+                                &cfg.grid,
+                                cfg.response.tail_s,
+                            );
+                        }
+                        Err(e) => {
+                            let source = r.source.display().to_string();
+                            out.fail(&source, &format!("{source} (record {}): {e}", r.id), on)?
+                        }
+                    }
+                }
+            }
+        }
+        on(RunEvent::Progress {
+            done: seen_items.len(),
+            total: out.report.inputs,
+        });
+        if interrupt.raised() {
+            break;
+        }
+    }
+
+    // What the interrupted run failed on, or found not to be a record, was read again
+    // above, so problems.csv is this run's own.
+    let interrupted = interrupt.signal();
+    let mut report = out.finish(&layout, interrupted, on)?;
+    manifest.status = if interrupted.is_some() {
+        Status::Interrupted
+    } else {
+        Status::Complete
+    };
+    manifest.backend = backend.describe();
+    manifest.written = std::mem::take(&mut report.1);
+    manifest.failed_sources = std::mem::take(&mut report.2);
+    RunJson(&manifest).write(&layout.run_json())?;
+    let mut report = report.0;
+    report.seconds = started.elapsed().as_secs_f64();
+    report.backend = backend.describe();
+    report.backend_reason = backend.reason();
+    report.interrupted = interrupted;
+    Ok(report)
+}
+
+/// A source's name in the id plan: a plain file's path, an archive member's path inside
+/// the archive, a `.gz` of one file's own file name.
+fn member_name(input: &Path, source: &Path, is_archive: bool) -> String {
+    let (i, s) = (input.to_string_lossy(), source.to_string_lossy());
+    if s == i {
+        if is_archive {
+            // A .gz of one file: listed by its own name.
+            return input
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+        }
+        return s.into_owned();
+    }
+    s.strip_prefix(i.as_ref())
+        .and_then(|m| m.strip_prefix('!'))
+        .unwrap_or(&s)
+        .to_string()
+}
+
+/// The id, or the next free `~k` of it: a last guard (the plan already gives unique ids).
+fn unique_in_run(given: &mut HashSet<String>, id: &str) -> String {
+    let mut candidate = id.to_string();
+    let mut k = 1;
+    while !given.insert(candidate.to_lowercase()) {
+        k += 1;
+        candidate = format!("{id}~{k}");
+    }
+    candidate
+}
+
+/// A record whose files are written: its rows for the tidy file, and its points for the
+/// suite (when asked for).
+type Finished = Result<(SpectrumRows, Option<Vec<SpectrumPoint>>), ResponseError>;
+
+/// Spectra, per-record files and plots of a batch, in parallel (they cost more than the
+/// integration on a GPU).
+fn record_files(
+    cfg: &RunConfig,
+    layout: &RunLayout,
+    records: &[Record],
+    results: Vec<Result<response::RecordPeaks, ResponseError>>,
+) -> Result<Vec<Finished>, RunError> {
+    records
+        .par_iter()
+        .zip(results)
+        .map(|(r, res)| -> Result<Finished, RunError> {
+            let peaks = match res {
+                Ok(p) => p,
+                Err(e) => return Ok(Err(e)),
+            };
+            let points = spectra::from_peaks(&cfg.grid, &peaks);
+            let rows = SpectrumRows::new(&points, cfg.length_unit);
+            RecordCsv(&rows).write(&layout.record_file(&r.id, RecordFile::SpectraCsv))?;
+            if let Some(plots) = plot::record_plots(&RecordLabel::from(r), &points, &cfg.plots)? {
+                let tripartite = TripartiteCsv {
+                    points: &points,
+                    unit: cfg.length_unit,
+                };
+                RecordPlotFiles {
+                    plots: &plots,
+                    tripartite,
+                }
+                .write(layout, &r.id)?;
+            }
+            Ok(Ok((rows, cfg.suite.then_some(points))))
+        })
+        .collect()
+}
+
+/// The tidy files being written and the counts so far.
+struct Outputs {
+    spectra: SpectraCsvWriter,
+    records: RecordsCsvWriter,
+    problems: ProblemsCsvWriter,
+    suite: Option<SuiteBuilder>,
+    report: RunReport,
+    failed_sources: Vec<String>,
+    written: Vec<Written>,
+}
+
+impl Outputs {
+    fn fail(
+        &mut self,
+        source: &str,
+        message: &str,
+        on: &mut dyn FnMut(RunEvent<'_>),
+    ) -> Result<(), RunError> {
+        on(RunEvent::Failed { source, message });
+        self.problems
+            .write(source, ProblemStatus::Failed, message)?;
+        if !self.failed_sources.iter().any(|s| s == source) {
+            self.failed_sources.push(source.to_string());
+        }
+        self.report.failed += 1;
+        Ok(())
+    }
+
+    fn not_record(
+        &mut self,
+        source: &str,
+        reason: &str,
+        on: &mut dyn FnMut(RunEvent<'_>),
+    ) -> Result<(), RunError> {
+        on(RunEvent::NotRecord { source, reason });
+        self.problems
+            .write(source, ProblemStatus::NotARecord, reason)?;
+        self.report.not_records += 1;
+        Ok(())
+    }
+
+    fn write(
+        &mut self,
+        input: usize,
+        r: &Record,
+        rows: &SpectrumRows,
+        points: Option<&[SpectrumPoint]>,
+    ) -> Result<(), RunError> {
+        self.spectra.write_rows(&r.id, rows)?;
+        self.records.write_record(r)?;
+        if let (Some(s), Some(p)) = (&mut self.suite, points) {
+            s.add(&r.id, p).map_err(SuiteOutputError::from)?;
+        }
+        self.written.push(Written {
+            input,
+            source: r.source.display().to_string(),
+            id: r.id.clone(),
+        });
+        self.report.computed += 1;
+        Ok(())
+    }
+
+    /// Copy a finished source's records from the interrupted run, unchanged.
+    fn copy(
+        &mut self,
+        c: &mut Carried,
+        input: usize,
+        source: &str,
+        ids: &[String],
+        unit: LengthUnit,
+    ) -> Result<(), RunError> {
+        for id in ids {
+            let rows = c.spectra.take(id)?;
+            self.spectra.write_raw(&rows)?;
+            self.records.write_raw(&c.records.take(id)?)?;
+            if let Some(s) = &mut self.suite {
+                let points = spectra_csv::points_from_raw(&rows, unit).map_err(|message| {
+                    OutputError::Parse {
+                        path: PathBuf::from("spectra.csv"),
+                        line: 0,
+                        message: format!("record '{id}': {message}"),
+                    }
+                })?;
+                s.add(id, &points).map_err(SuiteOutputError::from)?;
+            }
+            self.written.push(Written {
+                input,
+                source: source.to_string(),
+                id: id.clone(),
+            });
+            self.report.carried_over += 1;
+        }
+        Ok(())
+    }
+
+    /// Commit the tidy files (and the suite, unless interrupted).
+    #[allow(clippy::type_complexity)]
+    fn finish(
+        self,
+        layout: &RunLayout,
+        interrupted: Option<i32>,
+        on: &mut dyn FnMut(RunEvent<'_>),
+    ) -> Result<(RunReport, Vec<Written>, Vec<String>), RunError> {
+        self.spectra.finish()?;
+        self.records.finish()?;
+        self.problems.finish()?;
+        if let Some(s) = self.suite {
+            if interrupted.is_some() {
+                on(RunEvent::Note(
+                    "suite statistics not written: the run was interrupted (--resume finishes it and writes them)",
+                ));
+            } else {
+                s.write(layout)?;
+            }
+        }
+        Ok((self.report, self.written, self.failed_sources))
+    }
+}
+
+/// What the run in `layout`'s folder finished, when resuming it; clears an earlier run's
+/// per-record files when starting again.
+fn carried_over(
+    cfg: &RunConfig,
+    layout: &RunLayout,
+    settings: &Settings,
+    previous: Option<Manifest>,
+    on: &mut dyn FnMut(RunEvent<'_>),
+) -> Result<Option<Carried>, RunError> {
+    let dir = layout.root();
+    let Some(prev) = previous else {
+        if cfg.resume {
+            on(RunEvent::Note(&format!(
+                "--resume: {} holds no run yet; starting one",
+                dir.display()
+            )));
+        }
+        return Ok(None);
+    };
+    if !cfg.resume || prev.status == Status::Running {
+        if cfg.resume {
+            on(RunEvent::Note(&format!(
+                "--resume: the run in {} did not stop cleanly (killed?), so its outputs are not \
+                 known to be whole; starting it again",
+                dir.display()
+            )));
+        }
+        // The earlier run's per-record files would mix with this run's.
+        for d in [layout.records_dir(), layout.plots_dir()] {
+            remove_if_there(&d)?;
+        }
+        return Ok(None);
+    }
+    let mut differences = prev.settings.differences(settings);
+    if prev.shard != cfg.shard {
+        differences.push(format!("shard: {} here, {} there", cfg.shard, prev.shard));
+    }
+    if !differences.is_empty() {
+        return Err(RunError::ResumeMismatch {
+            dir: dir.to_path_buf(),
+            differences,
+        });
+    }
+    let failed: HashSet<&str> = prev.failed_sources.iter().map(String::as_str).collect();
+    let mut sources: HashMap<String, Vec<String>> = HashMap::new();
+    let mut incomplete: HashSet<String> = HashSet::new();
+    for w in &prev.written {
+        let whole = RecordFile::ALL
+            .iter()
+            .filter(|f| wanted(**f, &cfg.plots))
+            .all(|f| layout.record_file(&w.id, *f).is_file());
+        if !whole || failed.contains(w.source.as_str()) {
+            incomplete.insert(w.source.clone());
+        }
+        sources
+            .entry(w.source.clone())
+            .or_default()
+            .push(w.id.clone());
+    }
+    sources.retain(|s, _| !incomplete.contains(s));
+    let n: usize = sources.values().map(Vec::len).sum();
+    on(RunEvent::Note(&format!(
+        "--resume: {n} records of the run in {} are finished and carried over",
+        dir.display()
+    )));
+    Ok(Some(Carried {
+        sources,
+        spectra: RecordRows::open(&layout.spectra_csv())?,
+        records: RecordRows::open(&layout.records_csv())?,
+    }))
+}
+
+/// Remove a file or folder of an earlier run; nothing when it is not there.
+fn remove_if_there(path: &Path) -> Result<(), OutputError> {
+    let r = if path.is_dir() {
+        std::fs::remove_dir_all(path)
+    } else {
+        std::fs::remove_file(path)
+    };
+    match r {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(OutputError::io(path, e)),
+        _ => Ok(()),
+    }
+}
+
+/// Whether a run with these plot options writes a record's `file`.
+fn wanted(file: RecordFile, plots: &PlotOptions) -> bool {
+    match file {
+        RecordFile::SpectraCsv => true,
+        RecordFile::TripartiteCsv => plots.format.svg() || plots.format.png(),
+        RecordFile::TripartiteSvg | RecordFile::SpectraSvg => plots.format.svg(),
+        RecordFile::TripartitePng | RecordFile::SpectraPng => plots.format.png(),
+    }
+}
