@@ -159,8 +159,10 @@ fn bad_record_is_reported_and_skipped_with_exit_1() {
         .stderr(
             predicate::str::contains("truncated.AT2")
                 .and(predicate::str::contains("nonnumeric.AT2:21"))
-                .and(predicate::str::contains("skipped: "))
-                .and(predicate::str::contains("1 records done, 2 failed")),
+                .and(predicate::str::contains("not a record: "))
+                .and(predicate::str::contains(
+                    "1 records done, 2 failed, 1 not records",
+                )),
         );
     let spectra = lines(&out.path().join("spectra.csv"));
     assert_eq!(spectra.len(), 1 + 2);

@@ -345,14 +345,11 @@ pub fn execute(
                 FileOutcome::Records(mut rs) => {
                     let name = member_name(path, &so.source, is_archive);
                     let from = member_cursor.get(&input).copied().unwrap_or(0);
-                    match plan.member_index(input, &name, from) {
-                        Some(j) => {
-                            member_cursor.insert(input, j + 1);
-                            plan.assign(input, j, &name, &mut rs);
-                        }
-                        // Not listed (a damaged archive lists less than it reads): the
-                        // reader's id, made unique below.
-                        None => {}
+                    // Not listed (a damaged archive lists less than it reads): the reader's
+                    // id, made unique below.
+                    if let Some(j) = plan.member_index(input, &name, from) {
+                        member_cursor.insert(input, j + 1);
+                        plan.assign(input, j, &name, &mut rs);
                     }
                     for r in &mut rs {
                         r.id = unique_in_run(&mut ids_given, &r.id);
