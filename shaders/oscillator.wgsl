@@ -7,7 +7,7 @@
 //   - the workgroup size, a Rust constant (`WORKGROUP_SIZE`) so it is written once.
 // The plain-Rust mirror of this kernel is src/response/gpu/mirror.rs: same names, same loop.
 //
-// Increment form (../shared/numerics.md, "Floating point on the GPU"): the host uploads
+// Increment form (docs/NUMERICS.md, "Floating point on the GPU"): the host uploads
 // A − I, computed accurately in f64, and the kernel accumulates u += du, v += dv. With A
 // itself in f32, long periods at small dt lose the oscillator's frequency and damping to
 // rounding (3.3e-5 .. 3.4e-4 relative error of SD, against 2.3e-6 .. 5.7e-6 this way).

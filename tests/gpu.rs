@@ -109,7 +109,7 @@ fn on_adapter(precision: Precision, check: Check) -> Result<Completion, Failed> 
 }
 
 /// Relative agreement each precision promises against the CPU's f64: the f32 kernel's
-/// increment form keeps 2e-5 (../shared/numerics.md); f64 differs by rounding, 1e-11.
+/// increment form keeps 2e-5 (docs/NUMERICS.md); f64 differs by rounding, 1e-11.
 fn cpu_tolerance(p: Precision) -> f64 {
     match p {
         Precision::F32 => 2e-5,

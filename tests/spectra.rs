@@ -124,7 +124,7 @@ fn newmark_substepped_within_half_percent_of_exact() {
 }
 
 /// The free-vibration tail only ever raises peaks, and by percents on this record:
-/// numerics.md reports up to +5.75 % for the 0.02 s El Centro at 2 %; on a 400-period grid
+/// docs/NUMERICS.md reports up to +5.75 % for the 0.02 s El Centro at 2 %; on a 400-period grid
 /// 0.1–20 s and a 20 s tail we measured +3.7 % at T ≈ 5.8 s and +3.6 % at T ≈ 14 s.
 #[test]
 fn tail_never_lowers_peaks() {

@@ -18,7 +18,7 @@
 //! We never form exp(C) itself but D = exp(C) − I, by a Taylor series of expm1 on C/2^s and
 //! the squaring rule (I + D)² − I = 2D + D², which keeps A − I accurate to relative
 //! rounding when A is within 1e-6 of the identity (long periods, small dt). The textbook
-//! closed forms lose about 1e-7 there by cancellation (../shared/numerics.md), and the f32
+//! closed forms lose about 1e-7 there by cancellation (docs/NUMERICS.md, "The exact recurrence"), and the f32
 //! GPU kernel needs A − I itself (the increment form).
 
 use crate::grid::Oscillator;

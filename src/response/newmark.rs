@@ -142,7 +142,7 @@ mod tests {
         assert!(oscillator_peaks(Method::NewmarkAverage, osc, 0.01, 1, &accel).is_ok());
     }
 
-    /// Without sub-steps Newmark is visibly off at short periods (numerics.md measured
+    /// Without sub-steps Newmark is visibly off at short periods (docs/NUMERICS.md, "Newmark's method", measured
     /// −7 % at T = 0.05 s, dt = 0.01 s), and the auto rule brings it within 0.5 %.
     #[test]
     fn substepping_converges_to_exact_on_a_chirp() {

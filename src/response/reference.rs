@@ -97,7 +97,7 @@ mod tests {
         })
     }
 
-    /// A step of constant acceleration a0 from rest (numerics.md): the peak displacement is
+    /// A step of constant acceleration a0 from rest (docs/NUMERICS.md, "The oscillator"): the peak displacement is
     /// (a0/ω²)(1 + exp(−πξ/√(1−ξ²))), reached at t = π/ω_d. Piecewise-linear input represents
     /// a step exactly, so sampling the time of the peak exactly (π/ω_d a multiple of dt)
     /// must reproduce it to rounding.

@@ -61,7 +61,7 @@ pub fn peer_records() -> Vec<Record> {
 
 /// A backend under test, with the relative accuracy against f64 that it promises: the
 /// f64 CPU paths agree with the reference to rounding; the f32 GPU kernel to 2e-5 (its
-/// increment form, numerics.md); the f64 kernel to 1e-11.
+/// increment form, docs/NUMERICS.md); the f64 kernel to 1e-11.
 pub struct TestBackend {
     pub label: &'static str,
     pub backend: &'static dyn Backend,

@@ -53,7 +53,7 @@ macro_rules! precision_structs {
             /// Index into the batch's spans.
             pub record: u32,
             pub pad: u32,
-            /// A − I, row-major (the increment form, numerics.md).
+            /// A − I, row-major (the increment form, docs/NUMERICS.md).
             pub a11m1: $f,
             pub a12: $f,
             pub a21: $f,

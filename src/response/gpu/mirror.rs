@@ -4,7 +4,7 @@
 //! machine, and the kernel itself against the mirror wherever an adapter exists.
 //!
 //! Rust does not contract `a * b + c` into fused multiply-adds; a GPU compiler may, so the
-//! kernel and the mirror agree to f32 rounding, not bit for bit (numerics.md).
+//! kernel and the mirror agree to f32 rounding, not bit for bit (docs/NUMERICS.md, "Floating point on the GPU").
 
 use super::layout::{self, BatchLimits, OscF32, Params, Span, StateF32};
 use crate::grid::OscillatorGrid;

@@ -8,7 +8,7 @@
 //!
 //! Per batch: the host computes every oscillator's coefficients in f64
 //! ([`coefficients::exact`](crate::response::coefficients::exact)), rounds them to the
-//! kernel's precision (A − I, the increment form: ../shared/numerics.md), uploads, then
+//! kernel's precision (A − I, the increment form: docs/NUMERICS.md), uploads, then
 //! advances the time loop in chunks of `steps_per_dispatch` steps, one submission each, so
 //! that no dispatch runs long enough to trip a desktop GPU watchdog; the state and the
 //! running peaks stay in a storage buffer between chunks. Device, queue and pipeline are
@@ -57,7 +57,7 @@ pub const SHADER_TEMPLATE: &str = include_str!("../../../shaders/oscillator.wgsl
 /// Floating-point precision of the kernel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Precision {
-    /// Everywhere; ~2e-6..6e-6 relative error against f64 (numerics.md).
+    /// Everywhere; ~2e-6..6e-6 relative error against f64 (docs/NUMERICS.md, "Floating point on the GPU").
     #[default]
     F32,
     /// Where the adapter has SHADER_F64; agrees with the CPU's f64 to ~1e-13.

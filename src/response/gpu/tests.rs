@@ -170,7 +170,7 @@ fn f64_on_an_adapter_without_shader_f64_names_the_adapter() {
 }
 
 /// The mirror (the f32 kernel's arithmetic) against the f64 reference on `recs`: the
-/// increment form keeps f32 within 2e-5 on long periods and light damping (numerics.md).
+/// increment form keeps f32 within 2e-5 on long periods and light damping (docs/NUMERICS.md, "Floating point on the GPU").
 fn mirror_matches_the_f64_reference_on(what: &str, recs: &[Record]) {
     let grid = wide_grid();
     let opts = ResponseOptions::default();
