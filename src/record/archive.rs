@@ -209,6 +209,27 @@ impl Walker<'_> {
         Ok(Continue::Yes)
     }
 
+    /// A member of a stream read in order (a tar, or a zip read by its local headers):
+    /// read it; damage ends the archive, reported after `last`, the member before. `false`
+    /// when reading the archive must stop.
+    fn streamed_member(
+        &mut self,
+        name: &str,
+        claimed: Option<u64>,
+        r: &mut dyn Read,
+        last: Option<&str>,
+    ) -> bool {
+        let source = member_source(self.archive, name);
+        match self.member(name, source, false, claimed, r) {
+            Ok(Continue::Yes) => true,
+            Ok(Continue::No) => false,
+            Err(e) => {
+                self.damaged(last, &format_args!("in member '{name}': {e}"));
+                false
+            }
+        }
+    }
+
     fn emit(&mut self, source: PathBuf, named: bool, bytes: &[u8]) {
         let full = source.to_string_lossy();
         let member = full
@@ -396,14 +417,8 @@ fn read_tar_stream<R: Read>(w: &mut Walker<'_>, reader: R) {
             continue;
         }
         let claimed = entry.header().size().ok();
-        let source = member_source(w.archive, &name);
-        match w.member(&name, source, false, claimed, &mut entry) {
-            Ok(Continue::Yes) => {}
-            Ok(Continue::No) => return,
-            Err(e) => {
-                w.damaged(last.as_deref(), &format_args!("in member '{name}': {e}"));
-                return;
-            }
+        if !w.streamed_member(&name, claimed, &mut entry, last.as_deref()) {
+            return;
         }
         last = Some(name);
     }
@@ -482,15 +497,9 @@ fn stream_after_central_error<R: Read + Seek>(
                     last = Some(name);
                     continue;
                 }
-                let source = member_source(w.archive, &name);
                 let claimed = Some(file.size()).filter(|&n| n > 0);
-                match w.member(&name, source, false, claimed, &mut file) {
-                    Ok(Continue::Yes) => {}
-                    Ok(Continue::No) => return,
-                    Err(e) => {
-                        w.damaged(last.as_deref(), &format_args!("in member '{name}': {e}"));
-                        return;
-                    }
+                if !w.streamed_member(&name, claimed, &mut file, last.as_deref()) {
+                    return;
                 }
                 last = Some(name);
             }

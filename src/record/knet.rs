@@ -56,14 +56,7 @@ fn component(dir: &str) -> String {
 }
 
 pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>, ReadError> {
-    let lines: Vec<&str> = text_lines(text).collect();
-    if lines.len() < HEADER_LINES {
-        return Err(ReadError::new(
-            path,
-            Some(lines.len().max(1)),
-            "K-NET file ends inside its 17-line header: the file is truncated",
-        ));
-    }
+    let lines = super::lines_after_header(path, text, HEADER_LINES, "K-NET")?;
     let need = |label: &str| {
         field(&lines, label).ok_or_else(|| {
             ReadError::new(

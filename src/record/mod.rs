@@ -294,6 +294,27 @@ impl<'a> Iterator for TextLines<'a> {
     }
 }
 
+/// The lines of a file whose format begins with a fixed header of `header_lines` lines,
+/// or the error that the file ends inside it (`format` names the format in the message).
+pub fn lines_after_header<'a>(
+    path: &Path,
+    text: &'a str,
+    header_lines: usize,
+    format: &str,
+) -> Result<Vec<&'a str>, ReadError> {
+    let lines: Vec<&str> = text_lines(text).collect();
+    if lines.len() < header_lines {
+        return Err(ReadError::new(
+            path,
+            Some(lines.len().max(1)),
+            format!(
+                "{format} file ends inside its {header_lines}-line header: the file is truncated"
+            ),
+        ));
+    }
+    Ok(lines)
+}
+
 /// The text of a record file: a UTF-8 byte-order mark dropped (spreadsheets write one; left
 /// in, it makes the first data line text), UTF-8 as is, anything else read as Latin-1
 /// (strong-motion files are ASCII; stray Latin-1 bytes sit in comments).

@@ -88,14 +88,7 @@ pub fn companion(text: &str) -> Option<&'static str> {
 }
 
 pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>, ReadError> {
-    let lines: Vec<&str> = text_lines(text).collect();
-    if lines.len() < HEADER_LINES {
-        return Err(ReadError::new(
-            path,
-            Some(lines.len().max(1)),
-            "PEER AT2 file ends inside its 4-line header: the file is truncated",
-        ));
-    }
+    let lines = super::lines_after_header(path, text, HEADER_LINES, "PEER AT2")?;
     let l3 = lines[2];
     if !l3.to_ascii_uppercase().contains("ACCELERATION") {
         return Err(ReadError::new(
