@@ -593,24 +593,23 @@ fn values_with_a_minus_and_repeats_are_refused_naming_the_option_before_any_work
 
 // ---- Shards -----------------------------------------------------------------------------
 
+/// `compute` of the bundled records into `out`, with `extra` options.
+fn compute_samples(out: &Path, extra: &[&str]) {
+    quakespec()
+        .args(["compute", "--backend", "cpu", "--suite", "--out"])
+        .arg(out)
+        .args(extra)
+        .arg(common::data("records"))
+        .assert()
+        .success();
+}
+
 fn run_shards(out: &Path, n: usize) -> Vec<PathBuf> {
     (0..n)
         .map(|i| {
             let dir = out.join(format!("shard{i}"));
-            quakespec()
-                .args([
-                    "compute",
-                    "--backend",
-                    "cpu",
-                    "--damping",
-                    "0.02,0.05",
-                    "--suite",
-                ])
-                .args(["--shard", &format!("{i}/{n}"), "--out"])
-                .arg(&dir)
-                .arg(common::data("records"))
-                .assert()
-                .success();
+            let shard = format!("{i}/{n}");
+            compute_samples(&dir, &["--damping", "0.02,0.05", "--shard", &shard]);
             dir
         })
         .collect()
@@ -636,20 +635,7 @@ fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
 fn three_shards_merged_equal_the_unsharded_run() {
     let work = tempfile::tempdir().unwrap();
     let whole = work.path().join("whole");
-    quakespec()
-        .args([
-            "compute",
-            "--backend",
-            "cpu",
-            "--damping",
-            "0.02,0.05",
-            "--suite",
-            "--out",
-        ])
-        .arg(&whole)
-        .arg(common::data("records"))
-        .assert()
-        .success();
+    compute_samples(&whole, &["--damping", "0.02,0.05"]);
     let shards = run_shards(work.path(), 3);
     // Every shard holds part of the records, ids as the whole run gives them.
     let mut all: Vec<String> = shards.iter().flat_map(|s| ids(s)).collect();
@@ -693,21 +679,7 @@ fn merge_refuses_folders_that_are_not_every_shard_of_one_run() {
     refuse(&[&shards[0], work.path()], "no run.json");
     // A shard of a run with other options.
     let other = work.path().join("other");
-    quakespec()
-        .args([
-            "compute",
-            "--backend",
-            "cpu",
-            "--damping",
-            "0.1",
-            "--shard",
-            "1/2",
-            "--out",
-        ])
-        .arg(&other)
-        .arg(common::data("records"))
-        .assert()
-        .success();
+    compute_samples(&other, &["--damping", "0.1", "--shard", "1/2"]);
     refuse(&[&shards[0], &other], "options differ (dampings");
     // A shard that did not finish.
     let run_json = shards[1].join("run.json");
