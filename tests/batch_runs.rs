@@ -494,9 +494,10 @@ fn sigterm_mid_run_leaves_consistent_outputs_and_resume_finishes_the_run() {
         std::thread::sleep(Duration::from_millis(20));
     }
     let pid = child.id().to_string();
+    // The shell's own kill: no procps needed on a bare CI image.
     assert!(
-        std::process::Command::new("kill")
-            .args(["-TERM", &pid])
+        std::process::Command::new("sh")
+            .args(["-c", &format!("kill -TERM {pid}")])
             .status()
             .unwrap()
             .success()
