@@ -276,7 +276,9 @@ impl<'a> Iterator for TextLines<'a> {
             return None;
         }
         let bytes = self.rest.as_bytes();
-        let Some(i) = bytes.iter().position(|&b| b == b'\n' || b == b'\r') else {
+        // memchr's vectorized search: a byte-at-a-time scan for two line ends cost more
+        // than parsing the numbers on the line (callgrind, 100 AT2 files).
+        let Some(i) = memchr::memchr2(b'\n', b'\r', bytes) else {
             let line = self.rest;
             self.rest = "";
             return Some(line);
