@@ -56,4 +56,20 @@ put("archive", "zip", b"\x00" + zbuf.getvalue())
 put("archive", "tar", b"\x01" + tbuf.getvalue())
 put("archive", "tgz", b"\x02" + gzip.compress(tbuf.getvalue()))
 put("archive", "gz", b"\x03" + gzip.compress(next(iter(small.values()))))
+# The parsers and the CSV readers of quakespec's own files.
+for n, t in {
+    "nga": "nga-west2", "log": "log:0.01:10:100", "list": "0.01, 0.1,1,10",
+    "file": "@# periods\r\n0.1\n\n0.2 # s\r1\n", "bom": "@\ufeff0.1\n1",
+}.items():
+    put("periods", n, t.encode())
+for n, t in {"one": "0.05", "list": "0, 0.02,0.05,0.1", "neg": "-0.05"}.items():
+    put("dampings", n, t.encode())
+head = "record,damping,period_s,sd_m,sv_mps,sa_g,psv_mps,psa_g\n"
+rows = "".join(f"{r},0.05,{t},{t*t/40:.6e},{t/6:.6e},{1/t:.6e},{t/6.3:.6e},{1/t:.6e}\n"
+               for r in ["a", '"b,c"', "d"] for t in [0.1, 0.2, 1.0])
+put("spectra_csv", "m", (head + rows).encode())
+put("spectra_csv", "in", ("\ufeff" + head.replace("_m,", "_in,").replace("mps", "inps")
+                          + rows).replace("\n", "\r\n").encode())
+put("target_csv", "t", b"period_s,psa_g\n0.01,0.4\n0.2,1.0\n1,0.5\n10,0.02\n")
+put("target_csv", "bom", b"\xef\xbb\xbfperiod_s, psa_g\r\n\r\n0.1, 1\r\n1,0.5\r\n")
 print("seeded", root / "corpus")

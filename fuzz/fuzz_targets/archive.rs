@@ -2,6 +2,8 @@
 //! archive; every member goes through read_bytes.
 #![no_main]
 
+mod bound;
+
 use std::path::Path;
 
 use libfuzzer_sys::fuzz_target;

@@ -2,6 +2,8 @@
 //! no classification: every input reaches the reader).
 #![no_main]
 
+mod bound;
+
 use std::path::Path;
 
 use libfuzzer_sys::fuzz_target;

@@ -2,6 +2,8 @@
 //! reader, and the classification of what no reader recognizes.
 #![no_main]
 
+mod bound;
+
 use std::path::Path;
 
 use libfuzzer_sys::fuzz_target;

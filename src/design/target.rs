@@ -3,6 +3,7 @@
 //! `scale --target` read it here, so any user target (a site-specific or a multi-period
 //! spectrum) works the same way.
 
+use std::io::Read;
 use std::path::Path;
 
 use super::{DesignError, DesignSpectrum};
@@ -12,8 +13,21 @@ use crate::output::target_csv::TARGET_COLUMNS;
 /// Read a target file; errors name the file, the line and what is wrong with it. A UTF-8
 /// BOM before the header is accepted. The label is the file name.
 pub fn read(path: &Path) -> Result<DesignSpectrum, DesignError> {
-    let header = TARGET_COLUMNS.join(",");
-    let mut r = CsvTableReader::open(path, &format!("the header '{header}'"))?;
+    read_table(CsvTableReader::open(path, &expected())?)
+}
+
+/// [`read`] on bytes from `reader` (in memory, a stream): `name` stands for the file in
+/// messages and gives the label.
+pub fn read_from(name: &Path, reader: impl Read) -> Result<DesignSpectrum, DesignError> {
+    read_table(CsvTableReader::from_reader(name, reader, &expected())?)
+}
+
+/// What a target file's first line should be, for the message when there is none.
+fn expected() -> String {
+    format!("the header '{}'", TARGET_COLUMNS.join(","))
+}
+
+fn read_table(mut r: CsvTableReader<impl Read>) -> Result<DesignSpectrum, DesignError> {
     r.expect_header(&TARGET_COLUMNS, " (periods in s, PSA in g)")?;
     let (mut periods_s, mut psa_g) = (Vec::new(), Vec::new());
     while let Some(row) = r.next_row()? {
@@ -56,7 +70,8 @@ pub fn read(path: &Path) -> Result<DesignSpectrum, DesignError> {
             )
             .into());
     }
-    let label = path
+    let label = r
+        .path()
         .file_name()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "target".into());
@@ -87,6 +102,8 @@ mod tests {
         assert_eq!(back.periods_s, s.periods_s);
         assert_eq!(back.psa_g, s.psa_g);
         assert_eq!(back.label, "t.csv");
+        let text = std::fs::read(&p).unwrap();
+        assert_eq!(read_from(&p, &text[..]).unwrap(), back);
 
         let cases = [
             ("", ":1:", "empty"),
@@ -120,6 +137,9 @@ mod tests {
                 e.contains("t.csv") && e.contains(line) && e.contains(what),
                 "{text:?}: {e}"
             );
+            // The same bytes in memory, named as the file: the same message.
+            let from_bytes = read_from(&p, text.as_bytes()).unwrap_err().to_string();
+            assert_eq!(from_bytes, e);
         }
         // CRLF, blank lines, spaces around fields and a BOM are fine.
         std::fs::write(&p, "\u{feff}period_s, psa_g\r\n\r\n0.1, 1\r\n1,0.5\r\n").unwrap();

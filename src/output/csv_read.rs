@@ -1,42 +1,60 @@
 //! The reading skeleton every CSV reader shares (spectra.csv here, target files in
-//! `design::target`): the csv crate over the file, a UTF-8 BOM before the header accepted
-//! (the crate strips it), blank lines skipped, the header checked against the expected
-//! column names with a message that shows the difference (invisible characters escaped),
-//! and errors that name the file and the line.
+//! `design::target`): the csv crate over a file or any reader (a fuzz target, a test, an
+//! archive member), a UTF-8 BOM before the header accepted (the crate strips it), blank
+//! lines skipped, the header checked against the expected column names with a message that
+//! shows the difference (invisible characters escaped), and errors that name the file and
+//! the line.
 //!
 //! Line numbers: the csv crate's own `line()` does not count blank lines it skipped or
 //! line ends inside quoted fields, so a row keeps its byte offset and the line is counted
-//! from the file only when an error needs it (errors are rare, rows are many).
+//! from the bytes only when an error needs it (errors are rare, rows are many). The bytes
+//! are those the reader has handed out since the row before the current one
+//! ([`LineIndex`]): no file is opened twice, and memory stays bounded by a row and the
+//! crate's read-ahead, however long the input.
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use super::OutputError;
 
-/// A CSV file being read: its header read and trimmed, rows on demand.
-pub struct CsvTableReader {
+/// The csv crate's read-ahead: a buffer this size is filled at a time.
+const BUFFER: usize = 256 * 1024;
+
+/// A CSV table being read: its header read and trimmed, rows on demand.
+pub struct CsvTableReader<R: Read = std::fs::File> {
     path: PathBuf,
-    csv: csv::Reader<std::io::BufReader<std::fs::File>>,
+    csv: csv::Reader<Tracked<R>>,
     header: Vec<String>,
-    header_byte: u64,
+    header_line: usize,
     record: csv::StringRecord,
 }
 
-impl CsvTableReader {
+impl CsvTableReader<std::fs::File> {
     /// Open `path` and read its header (the first non-blank line); `expected` says what a
     /// header should be, for the message when the file is empty.
     pub fn open(path: &Path, expected: &str) -> Result<Self, OutputError> {
         let file = std::fs::File::open(path).map_err(|e| OutputError::io(path, e))?;
+        Self::from_reader(path, file, expected)
+    }
+}
+
+impl<R: Read> CsvTableReader<R> {
+    /// Read a table from `reader` as [`open`](CsvTableReader::open) reads a file: `name`
+    /// stands for the file in every message (`NAME:LINE: ...`).
+    pub fn from_reader(name: &Path, reader: R, expected: &str) -> Result<Self, OutputError> {
         let csv = csv::ReaderBuilder::new()
             .has_headers(false)
             .flexible(true)
-            .buffer_capacity(256 * 1024)
-            .from_reader(std::io::BufReader::new(file));
+            .buffer_capacity(BUFFER)
+            .from_reader(Tracked {
+                inner: reader,
+                index: LineIndex::default(),
+            });
         let mut r = CsvTableReader {
-            path: path.to_path_buf(),
+            path: name.to_path_buf(),
             csv,
             header: Vec::new(),
-            header_byte: 0,
+            header_line: 0,
             record: csv::StringRecord::new(),
         };
         if !r.advance()? {
@@ -47,7 +65,8 @@ impl CsvTableReader {
             });
         }
         r.header = r.record.iter().map(|c| c.trim().to_string()).collect();
-        r.header_byte = r.byte();
+        // Counted now: the bytes before a later row are let go.
+        r.header_line = r.index().line_at(r.byte());
         Ok(r)
     }
 
@@ -76,11 +95,18 @@ impl CsvTableReader {
 
     /// An error about the header line.
     pub fn header_error(&self, message: String) -> OutputError {
-        error_at(&self.path, self.header_byte, message)
+        OutputError::Parse {
+            path: self.path.clone(),
+            line: self.header_line,
+            message,
+        }
     }
 
     /// The next non-blank row, or `None` at the end of the file.
     pub fn next_row(&mut self) -> Result<Option<Row<'_>>, OutputError> {
+        // No error will name a line before the row read last (this one's start is after it).
+        let done = self.byte();
+        self.csv.get_mut().index.forget_before(done);
         if !self.advance()? {
             return Ok(None);
         }
@@ -89,7 +115,12 @@ impl CsvTableReader {
             byte: self.byte(),
             path: &self.path,
             columns: &self.header,
+            index: &self.csv.get_ref().index,
         }))
+    }
+
+    fn index(&self) -> &LineIndex {
+        &self.csv.get_ref().index
     }
 
     fn byte(&self) -> u64 {
@@ -114,10 +145,63 @@ impl CsvTableReader {
                         csv::ErrorKind::Io(io) => return Err(OutputError::io(&self.path, io)),
                         other => format!("{other:?}"),
                     };
-                    return Err(error_at(&self.path, byte, message));
+                    return Err(error_at(&self.path, self.index(), byte, message));
                 }
             }
         }
+    }
+}
+
+/// The reader under the csv crate: hands bytes on and keeps them in its [`LineIndex`].
+struct Tracked<R> {
+    inner: R,
+    index: LineIndex,
+}
+
+impl<R: Read> Read for Tracked<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.index.window.extend_from_slice(&buf[..n]);
+        Ok(n)
+    }
+}
+
+/// The bytes read from offset `base` on, and the line ends before `base`: enough to name
+/// the line of any offset from `base` to what has been read.
+#[derive(Default)]
+struct LineIndex {
+    window: Vec<u8>,
+    base: u64,
+    lines_before: usize,
+}
+
+impl LineIndex {
+    /// Let go of the bytes before `offset`, counting their line ends. Only once they are
+    /// most of the window (so each byte is moved O(1) times) and past a few KiB.
+    fn forget_before(&mut self, offset: u64) {
+        // Keep one byte at least: a CR at the cut is judged by the byte after it.
+        let cut = usize::try_from(offset.saturating_sub(self.base))
+            .unwrap_or(usize::MAX)
+            .min(self.window.len().saturating_sub(1));
+        if cut < 8192 || cut < self.window.len() / 2 {
+            return;
+        }
+        self.lines_before += line_ends(&self.window, cut);
+        self.window.drain(..cut);
+        self.base += cut as u64;
+    }
+
+    /// The 1-based line of the row the csv crate places at byte `offset`: line ends before
+    /// it (LF, CRLF or a lone CR), plus the blank lines the crate skipped from there.
+    fn line_at(&self, offset: u64) -> usize {
+        let cut = usize::try_from(offset.saturating_sub(self.base))
+            .unwrap_or(usize::MAX)
+            .min(self.window.len());
+        let blank = self.window[cut..]
+            .iter()
+            .take_while(|b| matches!(b, b'\r' | b'\n'))
+            .count();
+        1 + self.lines_before + line_ends(&self.window, cut + blank)
     }
 }
 
@@ -127,6 +211,7 @@ pub struct Row<'a> {
     byte: u64,
     path: &'a Path,
     columns: &'a [String],
+    index: &'a LineIndex,
 }
 
 impl Row<'_> {
@@ -167,33 +252,16 @@ impl Row<'_> {
 
     /// An error about this row, naming its line.
     pub fn error(&self, message: String) -> OutputError {
-        error_at(self.path, self.byte, message)
+        error_at(self.path, self.index, self.byte, message)
     }
 }
 
-fn error_at(path: &Path, byte: u64, message: String) -> OutputError {
+fn error_at(path: &Path, index: &LineIndex, byte: u64, message: String) -> OutputError {
     OutputError::Parse {
         path: path.to_path_buf(),
-        line: line_at(path, byte).unwrap_or(0),
+        line: index.line_at(byte),
         message,
     }
-}
-
-/// The 1-based line of the row the csv crate places at byte `offset`: line ends before it
-/// (LF, CRLF or a lone CR), plus the blank lines the crate skipped from there.
-fn line_at(path: &Path, offset: u64) -> Option<usize> {
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .ok()?
-        .take(offset + 4096)
-        .read_to_end(&mut bytes)
-        .ok()?;
-    let cut = (offset as usize).min(bytes.len());
-    let blank = bytes[cut..]
-        .iter()
-        .take_while(|b| matches!(b, b'\r' | b'\n'))
-        .count();
-    Some(1 + line_ends(&bytes, cut + blank))
 }
 
 /// Line ends (LF, CRLF, lone CR) that end before `end` in `b`; a CR at `end - 1` is
@@ -265,7 +333,32 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("t.csv");
         std::fs::write(&p, text).unwrap();
-        let mut r = CsvTableReader::open(&p, "a header")?;
+        let from_file = rows_of(CsvTableReader::open(&p, "a header")?);
+        // The same bytes through a reader, named as the file: the same rows, lines and
+        // messages.
+        let from_bytes = rows_of(CsvTableReader::from_reader(&p, text, "a header")?);
+        match (&from_file, &from_bytes) {
+            (Ok(a), Ok(b)) => assert_eq!(a, b),
+            (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string()),
+            _ => panic!("file {from_file:?}, bytes {from_bytes:?}"),
+        }
+        from_file
+    }
+
+    /// A few bytes a read, as a pipe or a socket may hand them out.
+    struct Trickle<'a>(&'a [u8], usize);
+
+    impl std::io::Read for Trickle<'_> {
+        fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+            self.1 += 1;
+            let n = (1 + self.1 % 7).min(buf.len()).min(self.0.len());
+            buf[..n].copy_from_slice(&self.0[..n]);
+            self.0 = &self.0[n..];
+            Ok(n)
+        }
+    }
+
+    fn rows_of(mut r: CsvTableReader<impl std::io::Read>) -> Result<Read, OutputError> {
         let header = r.header().to_vec();
         let mut rows = Vec::new();
         while let Some(row) = r.next_row()? {
@@ -304,6 +397,62 @@ mod tests {
         );
         let e = read_all(b"\n\n").unwrap_err().to_string();
         assert!(e.contains(":1: file is empty: expected a header"), "{e}");
+    }
+
+    #[test]
+    fn lines_far_into_a_stream_are_counted_in_bounded_memory() {
+        // 1.3 MB of rows with every line end, blank lines and quoted line ends, read a few
+        // bytes at a time: every row is named by the line it starts on (counted here as
+        // the text is built), while the bytes kept stay within a few read-aheads.
+        let mut text = String::from("a,b\n");
+        let mut line = 2;
+        let mut want = Vec::new();
+        for i in 0..30_000 {
+            let end = ["\n", "\r\n", "\r"][i % 3];
+            if i % 7 == 0 {
+                text.push_str("\r\n\n");
+                line += 2;
+            }
+            want.push(line);
+            if i % 13 == 0 {
+                text.push_str(&format!("\"p\r\nq\",{i}{end}"));
+                line += 2;
+            } else {
+                text.push_str(&format!("{i},{:x<40}{end}", "x"));
+                line += 1;
+            }
+        }
+        let mut r =
+            CsvTableReader::from_reader(Path::new("s.csv"), Trickle(text.as_bytes(), 0), "h")
+                .unwrap();
+        let mut got = Vec::new();
+        let mut most = 0;
+        let mut k = 0;
+        while let Some(row) = r.next_row().unwrap() {
+            // Every 37th row (counting a line costs the bytes kept): a miscount at a cut
+            // shifts every line after it.
+            if k % 37 == 0 {
+                match row.error(String::new()) {
+                    OutputError::Parse { line, .. } => got.push(line),
+                    other => panic!("{other}"),
+                }
+            }
+            k += 1;
+            most = most.max(row.index.window.len());
+        }
+        let want: Vec<usize> = want.into_iter().step_by(37).collect();
+        assert_eq!(got, want);
+        assert!(text.len() > 4 * BUFFER, "{}", text.len());
+        assert!(most <= 3 * BUFFER, "{most} bytes kept");
+        // An error on the last line of a long stream names it.
+        let bad = format!("{text}1,\"x\"y\"\n");
+        let mut r = CsvTableReader::from_reader(Path::new("s.csv"), bad.as_bytes(), "h").unwrap();
+        let mut last = None;
+        while let Some(row) = r.next_row().unwrap() {
+            last = Some(row.number(1).map(|_| ()).map_err(|e| e.to_string()));
+        }
+        let e = last.unwrap().unwrap_err();
+        assert!(e.starts_with(&format!("s.csv:{line}: b ")), "{e}");
     }
 
     #[test]

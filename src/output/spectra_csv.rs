@@ -7,6 +7,7 @@
 //! where it must be (a comma, quote, CR or LF in it) and reads back as written.
 
 use std::fmt::Write as _;
+use std::io::Read;
 use std::path::Path;
 
 use super::csv_read::CsvTableReader;
@@ -154,11 +155,24 @@ impl WholeFile for RecordCsv<'_> {
     }
 }
 
+/// What a spectra.csv's first line should be, for the message when there is none.
+const EXPECTED: &str = "a spectra.csv header";
+
 /// Read a `spectra.csv` written by quakespec (any `--length-unit`); the length unit is
 /// taken from the `sd_<L>` column name.
 pub fn read(path: &Path) -> Result<SpectraTable, OutputError> {
+    read_table(CsvTableReader::open(path, EXPECTED)?)
+}
+
+/// [`read`] on bytes from `reader` (in memory, a stream): `name` stands for the file in
+/// messages.
+pub fn read_from(name: &Path, reader: impl Read) -> Result<SpectraTable, OutputError> {
+    read_table(CsvTableReader::from_reader(name, reader, EXPECTED)?)
+}
+
+fn read_table(r: CsvTableReader<impl Read>) -> Result<SpectraTable, OutputError> {
     let mut rows = Vec::new();
-    let length_unit = for_each_row(path, |record, point| {
+    let length_unit = for_each_row(r, |record, point| {
         rows.push(SpectraRow {
             record: record.to_string(),
             point,
@@ -176,7 +190,7 @@ pub fn for_each_record(
 ) -> Result<LengthUnit, OutputError> {
     let mut current: Option<(String, Vec<SpectrumPoint>)> = None;
     let mut failed = None;
-    let unit = for_each_row(path, |record, point| {
+    let unit = for_each_row(CsvTableReader::open(path, EXPECTED)?, |record, point| {
         if failed.is_some() {
             return;
         }
@@ -202,10 +216,9 @@ pub fn for_each_record(
 
 /// The reading skeleton of both: header checked, each row parsed back to SI units.
 fn for_each_row(
-    path: &Path,
+    mut r: CsvTableReader<impl Read>,
     mut each: impl FnMut(&str, SpectrumPoint),
 ) -> Result<LengthUnit, OutputError> {
-    let mut r = CsvTableReader::open(path, "a spectra.csv header")?;
     let unit = r
         .header()
         .iter()
@@ -323,6 +336,7 @@ mod tests {
         assert!(text.starts_with("record,damping,period_s,sd_in,sv_inps,sa_g,psv_inps,psa_g\n"));
         assert!(text.contains("\n\"a,b\",0.05,0.1,"));
         let t = read(&p).unwrap();
+        assert_eq!(read_from(&p, text.as_bytes()).unwrap(), t);
         assert_eq!(t.length_unit, LengthUnit::In);
         assert_eq!(t.record_ids(), ids);
         let back = &t.points_by_record()[0].1;
@@ -389,6 +403,9 @@ mod tests {
                 e.contains("s.csv") && e.contains(line) && e.contains(what),
                 "{text:?}: {e}"
             );
+            // The same bytes in memory, named as the file: the same message.
+            let from_bytes = read_from(&p, text.as_bytes()).unwrap_err().to_string();
+            assert_eq!(from_bytes, e);
         }
         // A BOM before the header is accepted.
         std::fs::write(&p, format!("\u{feff}{head}x,0.05,0.1,1,2,3,4,5\n")).unwrap();
