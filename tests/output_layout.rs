@@ -59,6 +59,9 @@ fn hostile_record_ids_cannot_overwrite_run_files_or_each_other() {
     let layout = RunLayout::new(out.path());
     let table = spectra_csv::read(&layout.spectra_csv()).unwrap();
     let got: HashSet<&str> = table.record_ids().into_iter().collect();
+    // Ids are unique regardless of case (their files would meet on macOS and Windows):
+    // `a.csv` comes after `A.csv` in the folder's order, so it is `a~2`.
+    let ids = ids.map(|id| if id == "a" { "a~2" } else { id });
     let want: HashSet<&str> = ids.into_iter().collect();
     assert_eq!(got, want);
     let first = |p: &Path| {
@@ -118,8 +121,10 @@ fn hostile_record_ids_cannot_overwrite_run_files_or_each_other() {
         top,
         [
             "plots",
+            "problems.csv",
             "records",
             "records.csv",
+            "run.json",
             "spectra.csv",
             "suite.csv",
             "suite.svg"
