@@ -25,7 +25,7 @@ fn gpu(c: &mut Criterion) {
         let n_records = std::env::var("QUAKESPEC_BENCH_RECORDS")
             .ok()
             .and_then(|v| v.parse().ok())
-            .unwrap_or(if backend.adapter().device_type == "Cpu" {
+            .unwrap_or(if backend.adapter().is_software() {
                 25
             } else {
                 100

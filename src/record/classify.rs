@@ -327,11 +327,10 @@ pub fn by_content(text: &str) -> NotRecord {
         };
     };
     let style = super::text::style(text);
-    let is_comment = |l: &str| matches!(l.trim_start().chars().next(), Some('#' | '%' | '!'));
     let data: Vec<(usize, &str)> = lines
         .iter()
         .copied()
-        .filter(|(_, l)| !is_comment(l))
+        .filter(|(_, l)| !super::text::is_comment(l))
         .collect();
     let numeric: Vec<(usize, usize, Option<f64>)> = data
         .iter()

@@ -21,7 +21,6 @@ pub mod smc;
 pub mod text;
 
 use std::borrow::Cow;
-use std::collections::HashMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
@@ -349,13 +348,15 @@ pub fn read_bytes(source: &Path, bytes: &[u8], opts: &ReadOptions) -> FileOutcom
             "file is empty: nothing but blanks (a failed download or copy?); fetch it again",
         ));
     }
+    if opts.format.is_none()
+        && let Some(reason) = classify::by_bytes(bytes)
+    {
+        return FileOutcome::NotRecord { reason };
+    }
+    let text = decode_text(bytes);
     let format = match opts.format {
         Some(f) => f,
         None => {
-            if let Some(reason) = classify::by_bytes(bytes) {
-                return FileOutcome::NotRecord { reason };
-            }
-            let text = decode_text(bytes);
             if let Some(reason) = classify::own_output(&text) {
                 return FileOutcome::NotRecord { reason };
             }
@@ -369,7 +370,6 @@ pub fn read_bytes(source: &Path, bytes: &[u8], opts: &ReadOptions) -> FileOutcom
             }
         }
     };
-    let text = decode_text(bytes);
     if let Some(reason) = classify::companion(format, &text) {
         return FileOutcome::NotRecord { reason };
     }
@@ -482,19 +482,6 @@ pub fn own_file_name(path: &Path) -> Option<String> {
     Some(name.into_owned())
 }
 
-/// Make ids unique within a run, in order: a repeated id gets `~2`, `~3`, ...
-pub fn make_ids_unique(ids: &mut HashMap<String, usize>, id: &str) -> String {
-    let count = ids.entry(id.to_string()).or_insert(0);
-    *count += 1;
-    if *count == 1 {
-        id.to_string()
-    } else {
-        let new = format!("{id}~{count}");
-        ids.insert(new.clone(), 1);
-        new
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -520,14 +507,5 @@ mod tests {
         assert_eq!(record_id(Path::new("d/a.tar.gz!RSN6.AT2"), None), "RSN6");
         assert_eq!(record_id(Path::new("d/wow!.AT2"), None), "wow!");
         assert_eq!(record_id(Path::new(".gz"), None), ".gz");
-    }
-
-    #[test]
-    fn duplicate_ids_get_suffixes() {
-        let mut seen = HashMap::new();
-        assert_eq!(make_ids_unique(&mut seen, "a"), "a");
-        assert_eq!(make_ids_unique(&mut seen, "a"), "a~2");
-        assert_eq!(make_ids_unique(&mut seen, "a"), "a~3");
-        assert_eq!(make_ids_unique(&mut seen, "b"), "b");
     }
 }

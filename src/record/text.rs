@@ -19,7 +19,8 @@ const MAX_SNIFF_HEADER: usize = 10;
 /// Numeric lines a sniffer inspects.
 const SNIFF_LINES: usize = 50;
 
-fn is_comment(line: &str) -> bool {
+/// A comment line: `#`, `%` or `!` first (also how `classify` skips them).
+pub(super) fn is_comment(line: &str) -> bool {
     matches!(line.trim_start().chars().next(), Some('#' | '%' | '!'))
 }
 

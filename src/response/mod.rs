@@ -204,7 +204,7 @@ pub fn check_excitation(record: &Record, tail_s: f64) -> Result<(), ResponseErro
         .saturating_add(tail_samples(record.dt_s, tail_s));
     if total > MAX_EXCITATION_SAMPLES {
         return Err(ResponseError::Unsupported(format!(
-            "{} samples plus a {tail_s} s tail at dt = {} s make {total} samples, more than the              {MAX_EXCITATION_SAMPLES} quakespec integrates per record: give a shorter --tail",
+            "{} samples plus a {tail_s} s tail at dt = {} s make {total} samples, more than the {MAX_EXCITATION_SAMPLES} quakespec integrates per record: give a shorter --tail",
             record.npts(),
             record.dt_s
         )));

@@ -659,15 +659,15 @@ impl Backend for GpuBackend {
         let mut out = mirror::rigid_filled(records, grid, opts.tail_s);
         // One GPU batch resident at a time: upload, dispatch, read back, drop.
         match self.precision {
-            Precision::F32 => self.compute_all::<f32>(records, grid, opts, &mut out)?,
-            Precision::F64 => self.compute_all::<f64>(records, grid, opts, &mut out)?,
+            Precision::F32 => self.run_batches::<f32>(records, grid, opts, &mut out)?,
+            Precision::F64 => self.run_batches::<f64>(records, grid, opts, &mut out)?,
         }
         Ok(out.into_iter().map(Ok).collect())
     }
 }
 
 impl GpuBackend {
-    fn compute_all<R: Real>(
+    fn run_batches<R: Real>(
         &self,
         records: &[Record],
         grid: &OscillatorGrid,
