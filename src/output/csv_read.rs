@@ -267,8 +267,10 @@ fn error_at(path: &Path, index: &LineIndex, byte: u64, message: String) -> Outpu
 /// Line ends (LF, CRLF, lone CR) that end before `end` in `b`; a CR at `end - 1` is
 /// judged by the byte after it.
 fn line_ends(b: &[u8], end: usize) -> usize {
-    (0..end)
-        .filter(|&i| b[i] == b'\n' || (b[i] == b'\r' && b.get(i + 1) != Some(&b'\n')))
+    // memchr: this runs over every byte a reader hands out (forget_before), not only on
+    // errors.
+    memchr::memchr2_iter(b'\n', b'\r', &b[..end])
+        .filter(|&i| b[i] == b'\n' || b.get(i + 1) != Some(&b'\n'))
         .count()
 }
 

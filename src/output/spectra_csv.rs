@@ -181,40 +181,8 @@ fn read_table(r: CsvTableReader<impl Read>) -> Result<SpectraTable, OutputError>
     Ok(SpectraTable { length_unit, rows })
 }
 
-/// Stream a `spectra.csv` a record at a time (its consecutive rows), in SI units, without
-/// holding the file: `merge` recomputes a 20,000-record suite's statistics this way.
-/// Returns the file's length unit.
-pub fn for_each_record(
-    path: &Path,
-    mut each: impl FnMut(&str, &[SpectrumPoint]) -> Result<(), OutputError>,
-) -> Result<LengthUnit, OutputError> {
-    let mut current: Option<(String, Vec<SpectrumPoint>)> = None;
-    let mut failed = None;
-    let unit = for_each_row(CsvTableReader::open(path, EXPECTED)?, |record, point| {
-        if failed.is_some() {
-            return;
-        }
-        match &mut current {
-            Some((id, points)) if id == record => points.push(point),
-            _ => {
-                if let Some((id, points)) = current.replace((record.to_string(), vec![point]))
-                    && let Err(e) = each(&id, &points)
-                {
-                    failed = Some(e);
-                }
-            }
-        }
-    })?;
-    if let Some(e) = failed {
-        return Err(e);
-    }
-    if let Some((id, points)) = current {
-        each(&id, &points)?;
-    }
-    Ok(unit)
-}
-
-/// The reading skeleton of both: header checked, each row parsed back to SI units.
+/// The reading skeleton of [`read`] and [`read_from`]: header checked, each row parsed
+/// back to SI units.
 fn for_each_row(
     mut r: CsvTableReader<impl Read>,
     mut each: impl FnMut(&str, SpectrumPoint),

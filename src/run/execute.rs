@@ -17,7 +17,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::ids::IdPlan;
+use super::ids::{IdPlan, make_unique};
 use super::interrupt::Interrupt;
 use super::manifest::{Manifest, Settings, Status, Written, digest_paths};
 use super::rows::RecordRows;
@@ -27,7 +27,6 @@ use crate::grid::OscillatorGrid;
 use crate::output::{
     OutputError, ProblemStatus, ProblemsCsvWriter, RecordCsv, RecordFile, RecordPlotFiles,
     RecordsCsvWriter, RunJson, RunLayout, SpectraCsvWriter, SpectrumRows, TripartiteCsv, WholeFile,
-    spectra_csv,
 };
 use crate::plot::{self, PlotError, PlotOptions, RecordLabel};
 use crate::record::{self, FileOutcome, InputFile, ReadOptions, Record, SourceOutcome, archive};
@@ -210,7 +209,7 @@ pub fn execute(
     );
 
     let previous = RunJson::read(&layout.run_json())?;
-    let carried = carried_over(cfg, &layout, &settings, previous, on)?;
+    let mut carried = carried_over(cfg, &layout, &settings, previous, on)?;
     // Suite files are written when a run completes; an earlier run's must not outlive a
     // run that is interrupted or does not ask for them.
     for f in [layout.suite_csv(), layout.suite_svg()] {
@@ -262,7 +261,6 @@ pub fn execute(
         }
     }
 
-    let mut carried = carried;
     let items: Vec<(usize, InputFile, bool)> = expanded
         .files
         .into_iter()
@@ -313,7 +311,7 @@ pub fn execute(
     );
 
     let mut member_cursor: HashMap<usize, usize> = HashMap::new();
-    let mut ids_given: HashSet<String> = HashSet::new();
+    let mut ids_given: HashMap<String, usize> = HashMap::new();
     let mut seen_items: HashSet<usize> = HashSet::new();
     let mut warned = false;
     for batch in batches {
@@ -351,8 +349,10 @@ pub fn execute(
                         member_cursor.insert(input, j + 1);
                         plan.assign(input, j, &name, &mut rs);
                     }
+                    // A last guard: the plan already gives unique ids, but a damaged archive
+                    // can read members it did not list.
                     for r in &mut rs {
-                        r.id = unique_in_run(&mut ids_given, &r.id);
+                        r.id = make_unique(&mut ids_given, &r.id);
                     }
                     let carried_ids = carried.as_ref().and_then(|c| c.sources.get(&source));
                     if let Some(ids) = carried_ids
@@ -446,17 +446,14 @@ pub fn execute(
     // What the interrupted run failed on, or found not to be a record, was read again
     // above, so problems.csv is this run's own.
     let interrupted = interrupt.signal();
-    let mut report = out.finish(&layout, interrupted, on)?;
+    let mut report = out.finish(&layout, interrupted, &mut manifest, on)?;
     manifest.status = if interrupted.is_some() {
         Status::Interrupted
     } else {
         Status::Complete
     };
     manifest.backend = backend.describe();
-    manifest.written = std::mem::take(&mut report.1);
-    manifest.failed_sources = std::mem::take(&mut report.2);
     RunJson(&manifest).write(&layout.run_json())?;
-    let mut report = report.0;
     report.seconds = started.elapsed().as_secs_f64();
     report.backend = backend.describe();
     report.backend_reason = backend.reason();
@@ -482,17 +479,6 @@ fn member_name(input: &Path, source: &Path, is_archive: bool) -> String {
         .and_then(|m| m.strip_prefix('!'))
         .unwrap_or(&s)
         .to_string()
-}
-
-/// The id, or the next free `~k` of it: a last guard (the plan already gives unique ids).
-fn unique_in_run(given: &mut HashSet<String>, id: &str) -> String {
-    let mut candidate = id.to_string();
-    let mut k = 1;
-    while !given.insert(candidate.to_lowercase()) {
-        k += 1;
-        candidate = format!("{id}~{k}");
-    }
-    candidate
 }
 
 /// A record whose files are written: its rows for the tidy file, and its points for the
@@ -555,9 +541,8 @@ impl Outputs {
         on(RunEvent::Failed { source, message });
         self.problems
             .write(source, ProblemStatus::Failed, message)?;
-        if !self.failed_sources.iter().any(|s| s == source) {
-            self.failed_sources.push(source.to_string());
-        }
+        // Repeats (several records of one file) are dropped in `finish`.
+        self.failed_sources.push(source.to_string());
         self.report.failed += 1;
         Ok(())
     }
@@ -610,14 +595,7 @@ impl Outputs {
             self.spectra.write_raw(&rows)?;
             self.records.write_raw(&c.records.take(id)?)?;
             if let Some(s) = &mut self.suite {
-                let points = spectra_csv::points_from_raw(&rows, unit).map_err(|message| {
-                    OutputError::Parse {
-                        path: PathBuf::from("spectra.csv"),
-                        line: 0,
-                        message: format!("record '{id}': {message}"),
-                    }
-                })?;
-                s.add(id, &points).map_err(SuiteOutputError::from)?;
+                s.add_raw(Path::new("spectra.csv"), id, &rows, unit)?;
             }
             self.written.push(Written {
                 input,
@@ -629,14 +607,15 @@ impl Outputs {
         Ok(())
     }
 
-    /// Commit the tidy files (and the suite, unless interrupted).
-    #[allow(clippy::type_complexity)]
+    /// Commit the tidy files (and the suite, unless interrupted); what was written and
+    /// what failed go into `manifest`.
     fn finish(
-        self,
+        mut self,
         layout: &RunLayout,
         interrupted: Option<i32>,
+        manifest: &mut Manifest,
         on: &mut dyn FnMut(RunEvent<'_>),
-    ) -> Result<(RunReport, Vec<Written>, Vec<String>), RunError> {
+    ) -> Result<RunReport, RunError> {
         self.spectra.finish()?;
         self.records.finish()?;
         self.problems.finish()?;
@@ -649,7 +628,11 @@ impl Outputs {
                 s.write(layout)?;
             }
         }
-        Ok((self.report, self.written, self.failed_sources))
+        let mut seen = HashSet::new();
+        self.failed_sources.retain(|s| seen.insert(s.clone()));
+        manifest.written = self.written;
+        manifest.failed_sources = self.failed_sources;
+        Ok(self.report)
     }
 }
 

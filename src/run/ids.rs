@@ -107,7 +107,7 @@ impl IdPlan {
 /// A repeated id gets `~2`, `~3`, ... in order, never one already taken. Ids equal but for
 /// case count as repeats (`A` then `a` gives `a~2`): their per-record files would meet on
 /// a case-insensitive file system (macOS, Windows), where a run folder may be read.
-fn make_unique(seen: &mut HashMap<String, usize>, id: &str) -> String {
+pub(crate) fn make_unique(seen: &mut HashMap<String, usize>, id: &str) -> String {
     let key = id.to_lowercase();
     let mut n = *seen.get(&key).unwrap_or(&0);
     let out = loop {

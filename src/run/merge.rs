@@ -17,7 +17,7 @@ use super::shard::Shard;
 use super::suite::{SuiteBuilder, SuiteOutputError};
 use crate::output::{
     OutputError, ProblemsCsvWriter, RecordsCsvWriter, RunJson, RunLayout, SpectraCsvWriter,
-    WholeFile, spectra_csv,
+    WholeFile,
 };
 use crate::units::LengthUnit;
 
@@ -106,15 +106,25 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, MergeError> {
     }
     let mut spectra_out = SpectraCsvWriter::create(&layout.spectra_csv(), unit)?;
     let mut records_out = RecordsCsvWriter::create(&layout.records_csv(), unit)?;
+    // The suite from the merged rows as they pass, not from spectra.csv read back.
+    let mut suite = first.settings.suite.then(|| SuiteBuilder::new(unit));
     let mut written = Vec::with_capacity(order.len());
     for &(_, s, p) in &order {
         let w = &shards[s].1.written[p];
-        spectra_out.write_raw(&spectra_in[s].take(&w.id)?)?;
+        let rows = spectra_in[s].take(&w.id)?;
+        spectra_out.write_raw(&rows)?;
+        if let Some(suite) = &mut suite {
+            let from = RunLayout::new(&shards[s].0).spectra_csv();
+            suite.add_raw(&from, &w.id, &rows, unit)?;
+        }
         records_out.write_raw(&records_in[s].take(&w.id)?)?;
         written.push(w.clone());
     }
     spectra_out.finish()?;
     records_out.finish()?;
+    if let Some(suite) = suite {
+        suite.write(&layout)?;
+    }
 
     let mut problems = ProblemsCsvWriter::create(&layout.problems_csv())?;
     for (dir, _) in &shards {
@@ -126,18 +136,6 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, MergeError> {
         }
     }
     problems.finish()?;
-
-    if first.settings.suite {
-        let mut suite = SuiteBuilder::new(unit);
-        spectra_csv::for_each_record(&layout.spectra_csv(), |id, points| {
-            suite.add(id, points).map_err(|e| OutputError::Parse {
-                path: layout.spectra_csv(),
-                line: 0,
-                message: e.to_string(),
-            })
-        })?;
-        suite.write(&layout)?;
-    }
 
     let mut backends: Vec<String> = Vec::new();
     for (_, m) in &shards {

@@ -7,7 +7,6 @@
 //! no value is parsed and reprinted.
 
 use std::fs::File;
-use std::io::BufReader;
 use std::path::{Path, PathBuf};
 
 use csv::ByteRecord;
@@ -17,7 +16,7 @@ use crate::output::OutputError;
 /// A tidy file read a record at a time: consecutive rows sharing their first field.
 pub struct RecordRows {
     path: PathBuf,
-    reader: csv::Reader<BufReader<File>>,
+    reader: csv::Reader<File>,
     header: ByteRecord,
     peeked: Option<ByteRecord>,
 }
@@ -27,7 +26,8 @@ impl RecordRows {
         let file = File::open(path).map_err(|e| OutputError::io(path, e))?;
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
-            .from_reader(BufReader::new(file));
+            // The csv crate buffers its reader itself.
+            .from_reader(file);
         let header = reader
             .byte_headers()
             .map_err(|e| csv_error(path, &e))?

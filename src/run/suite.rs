@@ -1,7 +1,9 @@
 //! `--suite` in a run: statistics and the suite plot built as records finish, written at
 //! the end (compute, and merge from the merged rows).
 
-use crate::output::{OutputError, RunLayout, SuiteCsv, SvgFile, WholeFile};
+use std::path::Path;
+
+use crate::output::{OutputError, RunLayout, SuiteCsv, SvgFile, WholeFile, spectra_csv};
 use crate::plot::{self, SuiteCurves};
 use crate::spectra::SpectrumPoint;
 use crate::stats::{SuiteAccumulator, SuiteError};
@@ -36,8 +38,23 @@ impl SuiteBuilder {
         Ok(())
     }
 
-    pub fn n_records(&self) -> usize {
-        self.stats.n_records()
+    /// [`add`](Self::add) a record from its spectra.csv rows taken back raw (a resumed
+    /// run's carried-over records, a merge's shards), in `unit`; `path` names the file
+    /// they came from in messages.
+    pub fn add_raw(
+        &mut self,
+        path: &Path,
+        id: &str,
+        rows: &[csv::ByteRecord],
+        unit: LengthUnit,
+    ) -> Result<(), SuiteOutputError> {
+        let points =
+            spectra_csv::points_from_raw(rows, unit).map_err(|message| OutputError::Parse {
+                path: path.to_path_buf(),
+                line: 0,
+                message: format!("record '{id}': {message}"),
+            })?;
+        Ok(self.add(id, &points)?)
     }
 
     /// Write suite.csv and suite.svg; nothing when no record was added.
