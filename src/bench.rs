@@ -213,13 +213,8 @@ pub fn bench_gpu(
     repeats: usize,
 ) -> Result<GpuBenchFigures, ResponseError> {
     let opts = ResponseOptions::default();
-    let time_compute = || {
-        let t = Instant::now();
-        std::hint::black_box(gpu.compute(records, grid, &opts)?);
-        Ok(t.elapsed())
-    };
-    time_compute()?;
-    let end_to_end = best_of(repeats, time_compute)?;
+    std::hint::black_box(gpu.compute(records, grid, &opts)?);
+    let end_to_end = time_backend("gpu", gpu, records, grid, repeats)?;
     let uploaded = gpu.upload(records, grid, &opts)?;
     gpu.run_uploaded(&uploaded)?;
     let dispatch = best_of(repeats, || gpu.run_uploaded(&uploaded))?;
@@ -227,7 +222,7 @@ pub fn bench_gpu(
         adapter: gpu.adapter().clone(),
         precision: gpu.precision(),
         oscillator_steps: uploaded.oscillator_steps,
-        end_to_end_s: end_to_end.as_secs_f64(),
+        end_to_end_s: end_to_end.seconds,
         dispatch_s: dispatch.as_secs_f64(),
     })
 }

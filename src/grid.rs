@@ -159,7 +159,7 @@ fn read_period_file(path: &Path) -> Result<Vec<f64>, GridError> {
 pub fn parse_period_list(text: &str, name: &str) -> Result<Vec<f64>, GridError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut v = Vec::new();
-    for (i, line) in lines_any_ending(text).enumerate() {
+    for (i, line) in crate::record::text_lines(text).enumerate() {
         let t = line.split('#').next().unwrap_or("").trim();
         if t.is_empty() {
             continue;
@@ -182,25 +182,6 @@ pub fn parse_period_list(text: &str, name: &str) -> Result<Vec<f64>, GridError> 
         return Err(GridError(format!("{name}: no periods in file")));
     }
     check_periods(v, Some(name))
-}
-
-/// Lines ended by `\n`, `\r\n` or a lone `\r` (old Mac files).
-fn lines_any_ending(text: &str) -> impl Iterator<Item = &str> {
-    let mut rest = Some(text);
-    std::iter::from_fn(move || {
-        let s = rest?;
-        match s.find(['\n', '\r']) {
-            Some(i) => {
-                let skip = if s[i..].starts_with("\r\n") { 2 } else { 1 };
-                rest = Some(&s[i + skip..]);
-                Some(&s[..i])
-            }
-            None => {
-                rest = None;
-                Some(s)
-            }
-        }
-    })
 }
 
 fn check_periods(v: Vec<f64>, source: Option<&str>) -> Result<Vec<f64>, GridError> {

@@ -44,15 +44,13 @@ impl ProblemsCsvWriter {
         status: ProblemStatus,
         problem: &str,
     ) -> Result<(), OutputError> {
-        self.write_raw(&csv::ByteRecord::from(vec![source, status.name(), problem]))
+        let row = csv::ByteRecord::from(vec![source, status.name(), problem]);
+        self.write_raw(std::slice::from_ref(&row))
     }
 
-    /// Append a row as another run wrote it (resume, merge).
-    pub fn write_raw(&mut self, row: &csv::ByteRecord) -> Result<(), OutputError> {
-        if let Err(e) = self.csv.write_byte_record(row) {
-            return Err(OutputError::csv(self.csv.get_ref().path(), e));
-        }
-        Ok(())
+    /// Append rows as another run wrote them (merge).
+    pub fn write_raw(&mut self, rows: &[csv::ByteRecord]) -> Result<(), OutputError> {
+        super::write_raw(&mut self.csv, rows)
     }
 
     pub fn finish(self) -> Result<(), OutputError> {

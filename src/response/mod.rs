@@ -196,6 +196,22 @@ pub fn excitation(record: &Record, tail_s: f64) -> std::borrow::Cow<'_, [f64]> {
 /// a `--tail` typo (1e12 s) from asking for terabytes.
 pub const MAX_EXCITATION_SAMPLES: usize = 1 << 27;
 
+/// The backends that integrate the exact method only (the reference, the GPU) refuse any
+/// other with this message; `advice` follows it.
+pub(crate) fn require_exact(
+    opts: &ResponseOptions,
+    backend: &str,
+    advice: &str,
+) -> Result<(), ResponseError> {
+    if opts.method != Method::Exact {
+        return Err(ResponseError::Unsupported(format!(
+            "the {backend} backend integrates the exact method only, not {}{advice}",
+            opts.method
+        )));
+    }
+    Ok(())
+}
+
 /// Refuse a record whose samples and tail exceed [`MAX_EXCITATION_SAMPLES`], before anything
 /// is allocated for it.
 pub fn check_excitation(record: &Record, tail_s: f64) -> Result<(), ResponseError> {

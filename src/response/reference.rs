@@ -2,9 +2,7 @@
 //! Everything else is tested against it; it is tested against closed forms.
 
 use super::coefficients::{self, Coefficients};
-use super::{
-    Backend, Method, Peaks, RecordPeaks, ResponseError, ResponseOptions, excitation, rigid_peaks,
-};
+use super::{Backend, Peaks, RecordPeaks, ResponseError, ResponseOptions, excitation, rigid_peaks};
 use crate::grid::{Oscillator, OscillatorGrid};
 use crate::record::Record;
 
@@ -65,12 +63,7 @@ impl Backend for ReferenceBackend {
         grid: &OscillatorGrid,
         opts: &ResponseOptions,
     ) -> Result<Vec<Result<RecordPeaks, ResponseError>>, ResponseError> {
-        if opts.method != Method::Exact {
-            return Err(ResponseError::Unsupported(format!(
-                "the reference backend integrates the exact method only, not {}",
-                opts.method
-            )));
-        }
+        super::require_exact(opts, "reference", "")?;
         Ok(records
             .iter()
             .map(|r| Ok(record_peaks(r, grid, opts)))
@@ -213,7 +206,7 @@ mod tests {
         let rec = crate::bench::broadband_record("r", 100, 0.01, 1);
         let grid = OscillatorGrid::new(vec![0.0, 1.0], vec![0.05]).unwrap();
         let newmark = ResponseOptions {
-            method: Method::NewmarkAverage,
+            method: crate::response::Method::NewmarkAverage,
             ..Default::default()
         };
         assert!(matches!(

@@ -186,20 +186,18 @@ pub fn execute(
     let settings = cfg.settings();
 
     let expanded = record::expand_inputs(&cfg.inputs, std::slice::from_ref(&cfg.out));
-    let names: Vec<Option<Vec<String>>> = expanded
+    let listed: Vec<Option<Vec<String>>> = expanded
         .files
         .par_iter()
         .map(|f| archive::list_members(&f.path))
         .collect();
+    let is_archive: Vec<bool> = listed.iter().map(Option::is_some).collect();
     let plan = IdPlan::new(
-        &names
-            .iter()
+        listed
+            .into_iter()
             .zip(&expanded.files)
-            .map(|(n, f)| {
-                n.clone()
-                    .unwrap_or_else(|| vec![f.path.to_string_lossy().into_owned()])
-            })
-            .collect::<Vec<_>>(),
+            .map(|(n, f)| n.unwrap_or_else(|| vec![f.path.to_string_lossy().into_owned()]))
+            .collect(),
     );
     let digest = digest_paths(
         expanded
@@ -267,7 +265,7 @@ pub fn execute(
         .enumerate()
         .filter(|(k, _)| cfg.shard.includes(*k))
         .map(|(k, f)| {
-            let finished = names[k].is_none()
+            let finished = !is_archive[k]
                 && carried
                     .as_ref()
                     .is_some_and(|c| c.sources.contains_key(f.path.to_string_lossy().as_ref()));
@@ -278,16 +276,17 @@ pub fn execute(
     // An archive is read alone, as a stream (its weight beyond any bound).
     let weights: Vec<u64> = items
         .iter()
-        .map(|(k, f, _)| match names[*k] {
-            Some(_) => u64::MAX,
-            None => std::fs::metadata(&f.path).map_or(0, |m| m.len()),
+        .map(|(k, f, _)| {
+            if is_archive[*k] {
+                u64::MAX
+            } else {
+                std::fs::metadata(&f.path).map_or(0, |m| m.len())
+            }
         })
         .collect();
     let read_opts = cfg.read.clone();
-    let item_inputs: Vec<(usize, bool)> = items
-        .iter()
-        .map(|(k, _, _)| (*k, names[*k].is_some()))
-        .collect();
+    let item_inputs: Vec<(usize, bool)> =
+        items.iter().map(|(k, _, _)| (*k, is_archive[*k])).collect();
     let item_paths: Vec<PathBuf> = items.iter().map(|(_, f, _)| f.path.clone()).collect();
     let batches = ReadAhead::start(
         items,
@@ -347,7 +346,7 @@ pub fn execute(
                     // id, made unique below.
                     if let Some(j) = plan.member_index(input, &name, from) {
                         member_cursor.insert(input, j + 1);
-                        plan.assign(input, j, &name, &mut rs);
+                        plan.assign(input, j, &mut rs);
                     }
                     // A last guard: the plan already gives unique ids, but a damaged archive
                     // can read members it did not list.

@@ -34,7 +34,7 @@ impl IdPlan {
     /// `names[i]` lists the source names of input `i` in order: one name for a plain file
     /// (its path), the member paths inside the archive for an archive (`dir/x.AT2`, not
     /// `a.zip!dir/x.AT2`: the id comes from the member's own file name).
-    pub fn new(names: &[Vec<String>]) -> Self {
+    pub fn new(names: Vec<Vec<String>>) -> Self {
         let mut seen = HashMap::new();
         let source_ids: Vec<Vec<String>> = names
             .iter()
@@ -45,15 +45,11 @@ impl IdPlan {
                     .collect()
             })
             .collect();
-        let all = source_ids
-            .iter()
-            .flatten()
-            .map(|s| s.to_lowercase())
-            .collect();
         IdPlan {
             source_ids,
-            all,
-            names: names.to_vec(),
+            // make_unique keeps every id it gave, lower-cased, as its keys.
+            all: seen.into_keys().collect(),
+            names,
         }
     }
 
@@ -72,13 +68,11 @@ impl IdPlan {
     /// Give the records read from one source their run ids. The readers name a record
     /// `<base id><channel suffix>` from the source's own name; the base is replaced by the
     /// source's unique id and the suffix kept, then the channel rule applied.
-    /// `source_name` is the name the plan was built with (the file's path, or the member's
-    /// path inside its archive).
-    pub fn assign(&self, input: usize, member: usize, source_name: &str, records: &mut [Record]) {
+    pub fn assign(&self, input: usize, member: usize, records: &mut [Record]) {
         let Some(unique) = self.source_id(input, member) else {
             return;
         };
-        let base = record::record_id(Path::new(source_name), None);
+        let base = record::record_id(Path::new(&self.names[input][member]), None);
         let mut given: HashMap<String, usize> = HashMap::new();
         for r in records.iter_mut() {
             let suffix = r.id.strip_prefix(base.as_str()).unwrap_or("");
@@ -151,7 +145,7 @@ mod tests {
 
     #[test]
     fn repeated_names_take_suffixes_in_input_order() {
-        let plan = IdPlan::new(&names(&[
+        let plan = IdPlan::new(names(&[
             &["a/x.AT2"],
             &["b/x.AT2"],
             &["x.AT2", "sub/y.AT2"],
@@ -163,7 +157,7 @@ mod tests {
         assert_eq!(plan.source_id(2, 1), Some("y"));
         // A file really named x~2 does not take the id a repeat already has.
         assert_ne!(plan.source_id(3, 0), Some("x~2"));
-        let case = IdPlan::new(&names(&[&["A.AT2"], &["a.AT2"]]));
+        let case = IdPlan::new(names(&[&["A.AT2"], &["a.AT2"]]));
         assert_eq!(case.source_id(1, 0), Some("a~2"));
         let all: HashSet<_> = plan.source_ids.iter().flatten().collect();
         assert_eq!(all.len(), 5);
@@ -173,18 +167,18 @@ mod tests {
     /// from a plan of all names, whatever subset of inputs is read, is per-input.
     #[test]
     fn ids_do_not_depend_on_which_inputs_are_read() {
-        let plan = IdPlan::new(&names(&[&["d/CE1.V2"], &["e/CE1.V2"], &["CE1_1.AT2"]]));
+        let plan = IdPlan::new(names(&[&["d/CE1.V2"], &["e/CE1.V2"], &["CE1_1.AT2"]]));
         let mut second = vec![rec("CE1_1"), rec("CE1_2")];
-        plan.assign(1, 0, "e/CE1.V2", &mut second);
+        plan.assign(1, 0, &mut second);
         assert_eq!(second[0].id, "CE1~2_1");
         assert_eq!(second[1].id, "CE1~2_2");
         // Channel 1 of the first file meets the file CE1_1.AT2: it steps past it.
         let mut first = vec![rec("CE1_1"), rec("CE1_2")];
-        plan.assign(0, 0, "d/CE1.V2", &mut first);
+        plan.assign(0, 0, &mut first);
         assert_eq!(first[0].id, "CE1_1~2");
         assert_eq!(first[1].id, "CE1_2");
         let mut file = vec![rec("CE1_1")];
-        plan.assign(2, 0, "CE1_1.AT2", &mut file);
+        plan.assign(2, 0, &mut file);
         assert_eq!(file[0].id, "CE1_1");
     }
 }

@@ -130,9 +130,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, MergeError> {
     for (dir, _) in &shards {
         let mut rows = RecordRows::open(&RunLayout::new(dir).problems_csv())?;
         while let Some((_, rs)) = rows.next_record()? {
-            for r in &rs {
-                problems.write_raw(r)?;
-            }
+            problems.write_raw(&rs)?;
         }
     }
     problems.finish()?;

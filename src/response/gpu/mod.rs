@@ -36,9 +36,7 @@ use self::adapter::{choose_adapter, new_instance};
 use self::layout::{BatchLimits, Packed, Params, Real};
 use crate::grid::OscillatorGrid;
 use crate::record::Record;
-use crate::response::{
-    Backend, Method, RecordPeaks, ResponseError, ResponseOptions, oscillator_steps,
-};
+use crate::response::{Backend, RecordPeaks, ResponseError, ResponseOptions, oscillator_steps};
 
 /// Invocations per workgroup. Defined here only: [`shader_source`] writes it into the
 /// kernel. 64 is a multiple of every vendor's SIMD width (32 NVIDIA, 64 AMD, 8–32 Intel)
@@ -307,7 +305,7 @@ impl GpuBackend {
         grid: &OscillatorGrid,
         opts: &ResponseOptions,
     ) -> Result<Uploaded, ResponseError> {
-        check_method(opts)?;
+        super::require_exact(opts, "GPU", "; use the CPU backend")?;
         self.checked(|| {
             let rigid = mirror::rigid_filled(records, grid, opts.tail_s);
             let batches = match self.precision {
@@ -544,16 +542,6 @@ fn lock(faults: &Faults) -> std::sync::MutexGuard<'_, FaultLog> {
     faults.lock().unwrap_or_else(|p| p.into_inner())
 }
 
-fn check_method(opts: &ResponseOptions) -> Result<(), ResponseError> {
-    if opts.method != Method::Exact {
-        return Err(ResponseError::Unsupported(format!(
-            "the GPU backend integrates the exact method only, not {}; use the CPU backend",
-            opts.method
-        )));
-    }
-    Ok(())
-}
-
 fn scatter<R: Real>(bytes: &[u8], owners: &[(usize, usize)], out: &mut [RecordPeaks]) {
     // Copy out rather than cast in place: a mapped range need not be 8-byte aligned.
     let states: Vec<R::State> = bytemuck::pod_collect_to_vec(bytes);
@@ -655,7 +643,7 @@ impl Backend for GpuBackend {
         grid: &OscillatorGrid,
         opts: &ResponseOptions,
     ) -> Result<Vec<Result<RecordPeaks, ResponseError>>, ResponseError> {
-        check_method(opts)?;
+        super::require_exact(opts, "GPU", "; use the CPU backend")?;
         let mut out = mirror::rigid_filled(records, grid, opts.tail_s);
         // One GPU batch resident at a time: upload, dispatch, read back, drop.
         match self.precision {
