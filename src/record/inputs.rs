@@ -17,7 +17,7 @@ use std::io::{Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
 use super::archive::{self, DETECT_BYTES};
-use super::{FileOutcome, ReadError, ReadOptions, read_file};
+use super::{FileOutcome, ReadError, ReadOptions, read_bytes, read_open_file};
 
 /// One file to read.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -285,11 +285,18 @@ pub fn read_input_each(input: &InputFile, opts: &ReadOptions, each: &mut dyn FnM
             archive::read_archive(path, kind, reader, input.named, opts, each);
         }
         None => {
-            drop(file);
+            // The same handle from its start: a plain file is opened once here.
+            let bytes = file
+                .seek(SeekFrom::Start(0))
+                .map_err(|e| ReadError::new(path, None, format!("cannot read: {e}")))
+                .and_then(|_| read_open_file(path, file));
             each(SourceOutcome {
                 source: path.clone(),
                 named: input.named,
-                outcome: read_file(path, opts),
+                outcome: match bytes {
+                    Ok(bytes) => read_bytes(path, &bytes, opts),
+                    Err(e) => FileOutcome::Failed(e),
+                },
             });
         }
     }

@@ -405,9 +405,15 @@ pub fn read_file(path: &Path, opts: &ReadOptions) -> FileOutcome {
 /// The bytes of a plain file, refused above [`MAX_FILE_BYTES`] (checked on the size the file
 /// system states, and again while reading, for a file that grows).
 pub(crate) fn read_file_bytes(path: &Path) -> Result<Vec<u8>, ReadError> {
+    let file = std::fs::File::open(path)
+        .map_err(|e| ReadError::new(path, None, format!("cannot read: {e}")))?;
+    read_open_file(path, file)
+}
+
+/// [`read_file_bytes`] of a file already open at its start (`path` names it in messages).
+pub(crate) fn read_open_file(path: &Path, file: std::fs::File) -> Result<Vec<u8>, ReadError> {
     use std::io::Read;
     let cannot = |e: std::io::Error| ReadError::new(path, None, format!("cannot read: {e}"));
-    let file = std::fs::File::open(path).map_err(cannot)?;
     let len = file.metadata().map_err(cannot)?.len();
     if len > MAX_FILE_BYTES {
         return Err(too_big(path, len));
