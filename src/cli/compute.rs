@@ -234,6 +234,8 @@ fn response_options(args: &ComputeArgs) -> anyhow::Result<ResponseOptions> {
         method: args.method,
         tail_s: args.tail,
         substeps,
+        // `--peaks` arrives with the backends that read it (issue 10).
+        peaks: Default::default(),
     })
 }
 

@@ -60,10 +60,13 @@ pub mod compare;
 pub mod cpu;
 pub mod gpu;
 pub mod newmark;
+pub mod pairs;
+pub mod peak_mode;
 pub mod pipeline;
 pub mod reference;
 pub mod select;
 
+pub use peak_mode::PeakMode;
 pub use select::{AutoBackend, BackendChoice, Computed, Fallback, SelectError};
 
 use crate::grid::OscillatorGrid;
@@ -115,6 +118,8 @@ pub struct ResponseOptions {
     /// convention: peaks over the record length only).
     pub tail_s: f64,
     pub substeps: Substeps,
+    /// Where peaks are read ([`PeakMode`]).
+    pub peaks: PeakMode,
 }
 
 /// Errors a backend can raise for a whole batch or one record.
