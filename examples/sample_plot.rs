@@ -55,6 +55,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         method: Method::Exact,
         tail_s: 0.0,
         substeps: Substeps::Auto,
+        peaks: quakespec::response::PeakMode::default(),
     };
     let peaks = reference::record_peaks(&record, &grid, &opts);
     let points = spectra::from_peaks(&grid, &peaks);

@@ -706,6 +706,7 @@ mod tests {
             method: Method::Exact,
             tail_s: 0.0,
             substeps: Substeps::Auto,
+            peaks: crate::response::PeakMode::Samples,
         };
         let records: Vec<_> = (0..7).map(record).collect();
         let spectra: Vec<Vec<SpectrumPoint>> = records
