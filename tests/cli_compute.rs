@@ -47,7 +47,7 @@ fn compute_all_sample_records_writes_every_output() {
     let records = lines(&out.path().join("records.csv"));
     assert_eq!(
         records[0],
-        "record,source,format,component,npts,dt_s,duration_s,pga_g,pgv_mps,pgd_m"
+        "record,source,format,component,pair,npts,dt_s,duration_s,pga_g,pgv_mps,pgd_m"
     );
     assert_eq!(records.len(), 23);
     let elc = records

@@ -1,6 +1,12 @@
-//! `records.csv`: one row per record read, with its ground-motion peaks.
-//! Columns: `record,source,format,component,npts,dt_s,duration_s,pga_g,pgv_<L>ps,pgd_<L>`.
+//! `records.csv`: one row per record read, with its ground-motion peaks and the horizontal
+//! pair it belongs to.
+//! Columns: `record,source,format,component,pair,npts,dt_s,duration_s,pga_g,pgv_<L>ps,pgd_<L>`.
+//!
+//! A record's pair is known only once its partner has been read, perhaps batches later, so
+//! the rows are kept (a few hundred bytes a record) and written on `finish`, still
+//! atomically and in the order they came.
 
+use std::collections::HashMap;
 use std::path::Path;
 
 use super::{Num, OutputError, atomic::AtomicFile};
@@ -8,11 +14,12 @@ use crate::record::{Record, ground::ground_peaks};
 use crate::units::{G_MPS2, LengthUnit};
 
 #[derive(serde::Serialize)]
-struct Row<'a> {
-    record: &'a str,
+struct Row {
+    record: String,
     source: String,
-    format: &'a str,
-    component: &'a str,
+    format: &'static str,
+    component: String,
+    pair: String,
     npts: usize,
     dt_s: Num,
     duration_s: Num,
@@ -21,10 +28,19 @@ struct Row<'a> {
     pgd: Num,
 }
 
-/// Streams `records.csv` a record at a time; renamed into place on `finish`.
+/// A row to write: computed by this run, or as another run wrote it (resume, merge).
+enum Kept {
+    Row(Row),
+    Raw(csv::ByteRecord),
+}
+
+/// Collects `records.csv` a record at a time; written and renamed into place on `finish`.
 pub struct RecordsCsvWriter {
     csv: csv::Writer<AtomicFile>,
     unit: LengthUnit,
+    rows: Vec<Kept>,
+    /// Row of each record computed here, by id, for [`RecordsCsvWriter::set_pair`].
+    by_id: HashMap<String, usize>,
 }
 
 impl RecordsCsvWriter {
@@ -36,6 +52,7 @@ impl RecordsCsvWriter {
             "source",
             "format",
             "component",
+            "pair",
             "npts",
             "dt_s",
             "duration_s",
@@ -46,16 +63,19 @@ impl RecordsCsvWriter {
         Ok(RecordsCsvWriter {
             csv: super::create_csv(path, header)?,
             unit,
+            rows: Vec::new(),
+            by_id: HashMap::new(),
         })
     }
 
     pub fn write_record(&mut self, r: &Record) -> Result<(), OutputError> {
         let (pgv, pgd) = ground_peaks(&r.accel_mps2, r.dt_s);
         let row = Row {
-            record: &r.id,
+            record: r.id.clone(),
             source: r.source.display().to_string(),
             format: r.format.name(),
-            component: r.component.as_deref().unwrap_or(""),
+            component: r.component.clone().unwrap_or_default(),
+            pair: String::new(),
             npts: r.npts(),
             dt_s: Num(r.dt_s),
             // (npts − 1)·dt carries binary noise (127.99000000000001): nanoseconds suffice.
@@ -64,19 +84,38 @@ impl RecordsCsvWriter {
             pgv: Num(self.unit.from_m(pgv)),
             pgd: Num(self.unit.from_m(pgd)),
         };
-        if let Err(e) = self.csv.serialize(row) {
-            return Err(OutputError::csv(self.csv.get_ref().path(), e));
-        }
+        self.by_id.insert(r.id.clone(), self.rows.len());
+        self.rows.push(Kept::Row(row));
         Ok(())
+    }
+
+    /// Record `record_id` (written by [`Self::write_record`]) belongs to pair `pair_id`.
+    pub fn set_pair(&mut self, record_id: &str, pair_id: &str) {
+        if let Some(&i) = self.by_id.get(record_id)
+            && let Kept::Row(row) = &mut self.rows[i]
+        {
+            row.pair = pair_id.to_string();
+        }
     }
 
     /// Append rows as another run wrote them (resume, merge), byte for byte.
     pub fn write_raw(&mut self, rows: &[csv::ByteRecord]) -> Result<(), OutputError> {
-        super::write_raw(&mut self.csv, rows)
+        self.rows.extend(rows.iter().cloned().map(Kept::Raw));
+        Ok(())
     }
 
-    /// Flush, sync and rename into place.
-    pub fn finish(self) -> Result<(), OutputError> {
+    /// Write every row, flush, sync and rename into place.
+    pub fn finish(mut self) -> Result<(), OutputError> {
+        for kept in std::mem::take(&mut self.rows) {
+            match kept {
+                Kept::Row(row) => {
+                    if let Err(e) = self.csv.serialize(row) {
+                        return Err(OutputError::csv(self.csv.get_ref().path(), e));
+                    }
+                }
+                Kept::Raw(raw) => super::write_raw(&mut self.csv, std::slice::from_ref(&raw))?,
+            }
+        }
         super::commit_csv(self.csv)
     }
 }

@@ -277,8 +277,15 @@ pub fn own_output(text: &str) -> Option<NotRecord> {
     let first = text_lines(text).find(|l| !l.trim().is_empty())?.trim();
     let file = if first.starts_with("record,damping,period_s,") {
         "spectra.csv"
-    } else if first.starts_with("record,source,format,component,npts,") {
+    } else if first.starts_with("record,source,format,component,pair,npts,")
+        // records.csv as quakespec 0.1 wrote it before pairs.
+        || first.starts_with("record,source,format,component,npts,")
+    {
         "records.csv"
+    } else if first.starts_with("pair,h1,h2,damping,period_s,") {
+        "rotd.csv"
+    } else if first.starts_with("pair,h1,h2,damping,gmroti50_angle_deg,") {
+        "pairs.csv"
     } else if first.starts_with("damping,period_s,measure,count,") {
         "suite.csv"
     } else if first.starts_with("damping,period_s,sd_") {
