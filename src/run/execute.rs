@@ -19,9 +19,10 @@ use rayon::prelude::*;
 
 use super::ids::{IdPlan, make_unique};
 use super::interrupt::Interrupt;
-use super::manifest::{Manifest, Settings, Status, Written, digest_paths};
+use super::manifest::{Manifest, Settings, Status, Written, WrittenPair, digest_paths};
+use super::pairs::{PairStage, PairsConfig, PairsReport};
 use super::rows::RecordRows;
-use super::shard::Shard;
+use super::shard::{self, Shard};
 use super::suite::{SuiteBuilder, SuiteOutputError};
 use crate::grid::OscillatorGrid;
 use crate::output::{
@@ -49,6 +50,8 @@ pub struct RunConfig {
     pub length_unit: LengthUnit,
     pub plots: PlotOptions,
     pub suite: bool,
+    /// Horizontal pairs (`--pairs`, `--angles`, `--gmroti-tmax`).
+    pub pairs: PairsConfig,
     pub shard: Shard,
     /// Continue the run in `out`, skipping the records it finished.
     pub resume: bool,
@@ -79,6 +82,9 @@ impl RunConfig {
             plots: self.plots.format.to_string(),
             axes: self.plots.axes.to_string(),
             suite: self.suite,
+            pairs: self.pairs.spec.to_string(),
+            angles: self.pairs.angles.n,
+            gmroti_tmax_s: self.pairs.gmroti_tmax_s,
         }
     }
 }
@@ -117,6 +123,8 @@ pub struct RunReport {
     pub backend_reason: String,
     /// The signal that stopped the run, if one did.
     pub interrupted: Option<i32>,
+    /// Horizontal pairs computed, carried over, failed, and the records left unpaired.
+    pub pairs: PairsReport,
 }
 
 impl RunReport {
@@ -136,6 +144,8 @@ pub enum RunError {
     Suite(#[from] SuiteOutputError),
     #[error(transparent)]
     Plot(#[from] PlotError),
+    #[error("--pairs: {0}")]
+    Pairs(crate::pairs::PairError),
     #[error(
         "--resume: the run in {dir} was made with other options ({}): give the same options, or run without --resume to start again",
         .differences.join("; ")
@@ -165,11 +175,15 @@ enum Slot {
 }
 
 /// What an interrupted run finished: its sources whose every record is written (and has
-/// its file), with their ids in order, and its tidy files to copy them from.
+/// its file), with their ids in order, and its tidy files to copy them from; on a pairing
+/// run, also its pairs whose both sources are carried over, by the input they were written
+/// at, and rotd.csv and pairs.csv to copy them from.
 struct Carried {
     sources: HashMap<String, Vec<String>>,
     spectra: RecordRows,
     records: RecordRows,
+    pairs: HashMap<usize, Vec<WrittenPair>>,
+    pair_rows: Option<(RecordRows, RecordRows)>,
 }
 
 /// Run `cfg` on `backend`, stopping cleanly when `interrupt` is raised. `on` hears of
@@ -223,6 +237,7 @@ pub fn execute(
         run_digest: digest,
         backend: backend.describe(),
         written: Vec::new(),
+        pairs: Vec::new(),
         failed_sources: Vec::new(),
     };
     RunJson(&manifest).write(&layout.run_json())?;
@@ -232,6 +247,11 @@ pub fn execute(
         records: RecordsCsvWriter::create(&layout.records_csv(), cfg.length_unit)?,
         problems: ProblemsCsvWriter::create(&layout.problems_csv())?,
         suite: cfg.suite.then(|| SuiteBuilder::new(cfg.length_unit)),
+        pairs: if cfg.pairs.enabled() {
+            Some(PairStage::create(&cfg.pairs, &layout, cfg.length_unit)?)
+        } else {
+            None
+        },
         report: RunReport {
             computed: 0,
             carried_over: 0,
@@ -243,6 +263,7 @@ pub fn execute(
             backend: String::new(),
             backend_reason: String::new(),
             interrupted: None,
+            pairs: PairsReport::default(),
         },
         failed_sources: Vec::new(),
         written: Vec::new(),
@@ -259,11 +280,17 @@ pub fn execute(
         }
     }
 
+    // A pairing run deals out groups of inputs, so partner files share a shard.
+    let deal: Vec<usize> = if cfg.pairs.enabled() {
+        shard::groups(&expanded.files.iter().map(|f| f.path.as_path()).collect::<Vec<_>>())
+    } else {
+        (0..expanded.files.len()).collect()
+    };
     let items: Vec<(usize, InputFile, bool)> = expanded
         .files
         .into_iter()
         .enumerate()
-        .filter(|(k, _)| cfg.shard.includes(*k))
+        .filter(|(k, _)| cfg.shard.includes(deal[*k]))
         .map(|(k, f)| {
             let finished = !is_archive[k]
                 && carried
@@ -413,12 +440,22 @@ pub fn execute(
                         .as_mut()
                         .expect("a copy slot comes from a resumed run");
                     out.copy(c, input, &source, &ids, cfg.length_unit)?;
+                    if let Some(ps) = &mut out.pairs {
+                        for p in c.pairs.remove(&input).unwrap_or_default() {
+                            ps.carry(p);
+                        }
+                    }
                 }
                 Slot::Compute { input, index } => {
                     let r = &records[index];
                     match finished[index].take().expect("each record written once") {
                         Ok((rows, points)) => {
                             out.write(input, r, &rows, points.as_deref())?;
+                            if let Some(ps) = &mut out.pairs {
+                                for f in ps.offer(r, input, points.as_deref()) {
+                                    out.fail(&f.source, &f.message, on)?;
+                                }
+                            }
                             out.report.oscillator_steps += response::oscillator_steps(
                                 std::slice::from_ref(r),
                                 &cfg.grid,
@@ -431,6 +468,21 @@ pub fn execute(
                         }
                     }
                 }
+            }
+        }
+        if let Some(ps) = &mut out.pairs {
+            let failures = ps.write_batch(
+                backend,
+                &cfg.grid,
+                &cfg.response,
+                &cfg.pairs,
+                &layout,
+                &cfg.plots,
+                &mut out.records,
+                carried.as_mut().and_then(|c| c.pair_rows.as_mut()),
+            )?;
+            for f in failures {
+                out.fail(&f.source, &f.message, on)?;
             }
         }
         on(RunEvent::Progress {
@@ -502,6 +554,9 @@ fn record_files(
             };
             let points = spectra::from_peaks(&cfg.grid, &peaks);
             let rows = SpectrumRows::new(&points, cfg.length_unit);
+            // The suite adds every record's points; the pair plots need both components'.
+            let keep = cfg.suite
+                || (cfg.pairs.enabled() && (cfg.plots.format.svg() || cfg.plots.format.png()));
             RecordCsv(&rows).write(&layout.record_file(&r.id, RecordFile::SpectraCsv))?;
             if let Some(plots) = plot::record_plots(&RecordLabel::from(r), &points, &cfg.plots)? {
                 let tripartite = TripartiteCsv {
@@ -514,7 +569,7 @@ fn record_files(
                 }
                 .write(layout, &r.id)?;
             }
-            Ok(Ok((rows, cfg.suite.then_some(points))))
+            Ok(Ok((rows, keep.then_some(points))))
         })
         .collect()
 }
@@ -525,6 +580,7 @@ struct Outputs {
     records: RecordsCsvWriter,
     problems: ProblemsCsvWriter,
     suite: Option<SuiteBuilder>,
+    pairs: Option<PairStage>,
     report: RunReport,
     failed_sources: Vec<String>,
     written: Vec<Written>,
@@ -615,6 +671,15 @@ impl Outputs {
         manifest: &mut Manifest,
         on: &mut dyn FnMut(RunEvent<'_>),
     ) -> Result<RunReport, RunError> {
+        if let Some(ps) = self.pairs {
+            let (written, report) = ps.finish()?;
+            manifest.pairs = written;
+            if !report.unpaired.is_empty() {
+                on(RunEvent::Note(&unpaired_note(&report)));
+            }
+            // Each failed pair was counted in `failed` by `fail` already.
+            self.report.pairs = report;
+        }
         self.spectra.finish()?;
         self.records.finish()?;
         self.problems.finish()?;
@@ -695,6 +760,37 @@ fn carried_over(
             .push(w.id.clone());
     }
     sources.retain(|s, _| !incomplete.contains(s));
+    let mut pairs: HashMap<usize, Vec<WrittenPair>> = HashMap::new();
+    let mut pair_rows = None;
+    if cfg.pairs.enabled() {
+        // A record that is not in a finished pair may still pair with one not read yet, so
+        // its source is read again; and a pair is carried only with both its sources, so
+        // drop sources until every record of a carried source is in a carried pair.
+        let source_of: HashMap<&str, &str> = prev
+            .written
+            .iter()
+            .map(|w| (w.id.as_str(), w.source.as_str()))
+            .collect();
+        loop {
+            let kept = |id: &str| source_of.get(id).is_some_and(|s| sources.contains_key(*s));
+            let paired: HashSet<&str> = prev
+                .pairs
+                .iter()
+                .filter(|p| kept(&p.h1) && kept(&p.h2))
+                .flat_map(|p| [p.h1.as_str(), p.h2.as_str()])
+                .collect();
+            let before = sources.len();
+            sources.retain(|_, ids| ids.iter().all(|id| paired.contains(id.as_str())));
+            if sources.len() == before {
+                break;
+            }
+        }
+        let kept = |id: &str| source_of.get(id).is_some_and(|s| sources.contains_key(*s));
+        for p in prev.pairs.iter().filter(|p| kept(&p.h1) && kept(&p.h2)) {
+            pairs.entry(p.input).or_default().push(p.clone());
+        }
+        pair_rows = Some(super::pairs::open_carried(layout)?);
+    }
     let n: usize = sources.values().map(Vec::len).sum();
     on(RunEvent::Note(&format!(
         "--resume: {n} records of the run in {} are finished and carried over",
@@ -704,6 +800,8 @@ fn carried_over(
         sources,
         spectra: RecordRows::open(&layout.spectra_csv())?,
         records: RecordRows::open(&layout.records_csv())?,
+        pairs,
+        pair_rows,
     }))
 }
 
@@ -718,6 +816,19 @@ fn remove_if_there(path: &Path) -> Result<(), OutputError> {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(OutputError::io(path, e)),
         _ => Ok(()),
     }
+}
+
+/// The records left unpaired, for the summary: how many, and the first few with the reason.
+fn unpaired_note(r: &PairsReport) -> String {
+    const SHOWN: usize = 10;
+    let mut s = format!("{} records not paired:", r.unpaired.len());
+    for u in r.unpaired.iter().take(SHOWN) {
+        s.push_str(&format!("\n  {} ({}): {}", u.record_id, u.source.display(), u.reason));
+    }
+    if r.unpaired.len() > SHOWN {
+        s.push_str(&format!("\n  and {} more", r.unpaired.len() - SHOWN));
+    }
+    s
 }
 
 /// Whether a run with these plot options writes a record's `file`.

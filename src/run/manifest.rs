@@ -26,6 +26,12 @@ pub struct Settings {
     pub plots: String,
     pub axes: String,
     pub suite: bool,
+    /// `--pairs`: auto, none, or the pairs file as given.
+    pub pairs: String,
+    /// `--angles`: rotation angles over 180°.
+    pub angles: u32,
+    /// `--gmroti-tmax`, s.
+    pub gmroti_tmax_s: f64,
 }
 
 impl Settings {
@@ -83,6 +89,18 @@ pub struct Written {
     pub id: String,
 }
 
+/// One horizontal pair written to rotd.csv and pairs.csv, in output order.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct WrittenPair {
+    pub id: String,
+    /// Record ids of its components.
+    pub h1: String,
+    pub h2: String,
+    /// The input index of its later component: where the pair's rows sit in the whole
+    /// run's order (a pair is written when its second component has been read).
+    pub input: usize,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
     /// The quakespec version that wrote the folder.
@@ -97,6 +115,9 @@ pub struct Manifest {
     /// The backend that computed the records, for the record.
     pub backend: String,
     pub written: Vec<Written>,
+    /// Pairs written, in rotd.csv's order.
+    #[serde(default)]
+    pub pairs: Vec<WrittenPair>,
     /// Sources that failed (retried by `--resume`).
     pub failed_sources: Vec<String>,
 }
@@ -133,6 +154,9 @@ pub(crate) mod tests {
             plots: "svg".into(),
             axes: "log".into(),
             suite: false,
+            pairs: "auto".into(),
+            angles: 180,
+            gmroti_tmax_s: 10.0,
         }
     }
 
@@ -150,6 +174,7 @@ pub(crate) mod tests {
                 source: "a.zip!x.AT2".into(),
                 id: "x".into(),
             }],
+            pairs: vec![],
             failed_sources: vec!["b".into()],
         }
     }

@@ -8,6 +8,7 @@ pub mod ids;
 pub mod interrupt;
 pub mod manifest;
 pub mod merge;
+pub mod pairs;
 pub mod rows;
 pub mod shard;
 pub mod suite;
