@@ -6,15 +6,18 @@
 //! problems.csv is joined in shard order. Per-record files and plots are moved in (last,
 //! after the tidy files are committed, so a merge that fails part way can run again).
 //! Suite statistics, when the run asked for them, are recomputed from the merged rows, as
-//! percentiles need every record's value.
+//! percentiles need every record's value. rotd.csv and pairs.csv, when the run paired
+//! records, are interleaved the same way (a pair's components are always in one shard).
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
-use super::manifest::{Manifest, Status};
+use super::manifest::{Manifest, Status, WrittenPair};
 use super::rows::RecordRows;
 use super::shard::Shard;
 use super::suite::{SuiteBuilder, SuiteOutputError};
+use crate::output::pairs_csv::PairsCsvWriter;
+use crate::output::rotd_csv::RotdCsvWriter;
 use crate::output::{
     OutputError, ProblemsCsvWriter, RecordsCsvWriter, RunJson, RunLayout, SpectraCsvWriter,
     WholeFile,
@@ -53,6 +56,10 @@ pub enum MergeError {
     OutIsAShard(PathBuf),
     #[error("record id '{0}' comes from two shards: these folders were not written by one run")]
     DuplicateId(String),
+    #[error(
+        "pair id '{0}' comes from two shards (each shard makes its pairs' ids unique only among its own): rerun the shards with a --pairs FILE that names the pairs"
+    )]
+    DuplicatePair(String),
     #[error("{path}: cannot move into {to}: {source}")]
     Move {
         path: PathBuf,
@@ -122,6 +129,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, MergeError> {
     }
     spectra_out.finish()?;
     records_out.finish()?;
+    let pairs = merge_pairs(&shards, &layout, unit)?;
     if let Some(suite) = suite {
         suite.write(&layout)?;
     }
@@ -150,6 +158,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, MergeError> {
         run_digest: first.run_digest.clone(),
         backend: backends.join("; "),
         written,
+        pairs,
         failed_sources: shards
             .iter()
             .flat_map(|(_, m)| m.failed_sources.iter().cloned())
@@ -172,6 +181,47 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, MergeError> {
         failed_sources: merged.failed_sources.len(),
         moved_files,
     })
+}
+
+/// rotd.csv and pairs.csv of a pairing run: the shards' pair rows interleaved in the whole
+/// run's order (by the input each pair was completed at, then in a shard's own order), as
+/// the unsharded run writes them. Nothing for a run that did not pair.
+fn merge_pairs(
+    shards: &[(PathBuf, Manifest)],
+    layout: &RunLayout,
+    unit: LengthUnit,
+) -> Result<Vec<WrittenPair>, MergeError> {
+    if shards[0].1.settings.pairs == "none" {
+        return Ok(Vec::new());
+    }
+    let mut order: Vec<(usize, usize, usize)> = Vec::new();
+    for (s, (_, m)) in shards.iter().enumerate() {
+        order.extend(m.pairs.iter().enumerate().map(|(p, w)| (w.input, s, p)));
+    }
+    order.sort_unstable();
+    let mut ids = HashSet::new();
+    let mut rotd_in = Vec::new();
+    let mut pairs_in = Vec::new();
+    for (dir, _) in shards {
+        let l = RunLayout::new(dir);
+        rotd_in.push(RecordRows::open(&l.rotd_csv())?);
+        pairs_in.push(RecordRows::open(&l.pairs_csv())?);
+    }
+    let mut rotd_out = RotdCsvWriter::create(&layout.rotd_csv(), unit)?;
+    let mut pairs_out = PairsCsvWriter::create(&layout.pairs_csv(), unit)?;
+    let mut written = Vec::with_capacity(order.len());
+    for &(_, s, p) in &order {
+        let w = &shards[s].1.pairs[p];
+        if !ids.insert(w.id.as_str()) {
+            return Err(MergeError::DuplicatePair(w.id.clone()));
+        }
+        rotd_out.write_raw(&rotd_in[s].take(&w.id)?)?;
+        pairs_out.write_raw(&pairs_in[s].take(&w.id)?)?;
+        written.push(w.clone());
+    }
+    rotd_out.finish()?;
+    pairs_out.finish()?;
+    Ok(written)
 }
 
 /// The shards' manifests, checked to be every shard of one finished run, in shard order.
