@@ -12,7 +12,10 @@ use quakespec::record::{Format, ReadOptions};
 use quakespec::response::gpu::Precision;
 use quakespec::response::pipeline::BatchBounds;
 use quakespec::response::{AutoBackend, BackendChoice, Method, ResponseOptions, Substeps};
+use quakespec::pairs::PairSpec;
+use quakespec::response::pairs::Angles;
 use quakespec::run::interrupt::{self, Interrupt};
+use quakespec::run::pairs::PairsConfig;
 use quakespec::run::shard::Shard;
 use quakespec::run::{self, RunConfig, RunEvent, RunReport};
 use quakespec::units::{AccelUnit, LengthUnit};
@@ -74,6 +77,18 @@ pub struct ComputeArgs {
     /// `quakespec suite` would.
     #[arg(long)]
     pub suite: bool,
+    /// Horizontal pairs for RotD00/50/100 and GMRotI50 (rotd.csv, pairs.csv): auto (the two
+    /// horizontals of one station and event, as the files say), none, or a CSV file
+    /// `pair,h1,h2` naming record ids or file paths.
+    #[arg(long, default_value = "auto")]
+    pub pairs: PairSpec,
+    /// Rotation angles over 180° for the pairs' RotD measures (180: 0..179° at 1°); even,
+    /// so that GMRotI50 finds every angle's partner 90° away.
+    #[arg(long, default_value_t = 180)]
+    pub angles: u32,
+    /// GMRotI50's penalty is taken over the periods up to this, s (Boore et al. 2006: 10 s).
+    #[arg(long, default_value_t = 10.0)]
+    pub gmroti_tmax: f64,
     /// Files per batch handed to the backend (a batch also closes at 256 MiB of files).
     /// (1024 records of 8000 samples and 333 oscillators fill an H100's 270,000 threads and
     /// take 65 MB of samples; two batches are in memory at once.)
@@ -93,6 +108,9 @@ pub struct ComputeArgs {
 /// Bytes of files per batch: with two batches in memory and f64 samples about as large as
 /// their text, a few hundred MB whatever the files.
 const BATCH_BYTES: u64 = 256 << 20;
+
+/// The most rotation angles `--angles` takes (0.05° steps).
+const MAX_ANGLES: u32 = 3600;
 
 /// Not-a-record lines printed before the rest are only counted (problems.csv lists all).
 const NOT_RECORD_LINES: usize = 20;
@@ -143,6 +161,16 @@ fn config(args: &ComputeArgs) -> anyhow::Result<RunConfig> {
         );
     }
     anyhow::ensure!(args.batch >= 1, "--batch 0: give at least 1 file per batch");
+    anyhow::ensure!(
+        args.angles >= 2 && args.angles % 2 == 0 && args.angles <= MAX_ANGLES,
+        "--angles {}: give an even number of rotation angles from 2 to {MAX_ANGLES} (180 is 1° steps)",
+        args.angles
+    );
+    anyhow::ensure!(
+        args.gmroti_tmax.is_finite() && args.gmroti_tmax > 0.0,
+        "--gmroti-tmax {}: give the longest period of GMRotI50's penalty in seconds, > 0 (default 10)",
+        args.gmroti_tmax
+    );
     Ok(RunConfig {
         inputs: args.inputs.clone(),
         out: args.out.clone(),
@@ -160,6 +188,11 @@ fn config(args: &ComputeArgs) -> anyhow::Result<RunConfig> {
             length_unit: args.length_unit,
         },
         suite: args.suite,
+        pairs: PairsConfig {
+            spec: args.pairs.clone(),
+            angles: Angles { n: args.angles },
+            gmroti_tmax_s: args.gmroti_tmax,
+        },
         shard: args.shard.unwrap_or(Shard::WHOLE),
         resume: args.resume,
         batch: BatchBounds {
@@ -186,8 +219,19 @@ fn summary(r: &RunReport) -> String {
         ),
         None => String::new(),
     };
+    let p = &r.pairs;
+    let pairs = if p.computed + p.carried_over + p.failed + p.unpaired.len() > 0 {
+        format!(
+            "; {} pairs ({} failed, {} records unpaired)",
+            p.computed + p.carried_over,
+            p.failed,
+            p.unpaired.len()
+        )
+    } else {
+        String::new()
+    };
     format!(
-        "{stopped}{} records done{carried}, {} failed, {} not records; {} oscillator-steps in {:.3} s = {:.3e} oscillator-steps/s; backend {} ({})",
+        "{stopped}{} records done{carried}, {} failed, {} not records{pairs}; {} oscillator-steps in {:.3} s = {:.3e} oscillator-steps/s; backend {} ({})",
         r.records(),
         r.failed,
         r.not_records,
