@@ -227,6 +227,12 @@ pub fn execute(
     for f in [layout.suite_csv(), layout.suite_svg()] {
         remove_if_there(&f)?;
     }
+    // Nor an earlier run's pairs outlive a run that pairs nothing.
+    if !cfg.pairs.enabled() {
+        for f in [layout.rotd_csv(), layout.pairs_csv()] {
+            remove_if_there(&f)?;
+        }
+    }
 
     let mut manifest = Manifest {
         quakespec: env!("CARGO_PKG_VERSION").into(),
