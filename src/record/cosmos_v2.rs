@@ -19,10 +19,13 @@
 use std::path::Path;
 
 use super::fortran::{
-    FixedLayout, claimed_count, is_text_line, leading_number, max_fixed_values, number_after,
-    parse_fortran_format, read_fixed_block,
+    FixedLayout, claimed_count, fixed_width_fields, is_text_line, leading_number, max_fixed_values,
+    number_after, parse_fortran_format, read_fixed_block,
 };
-use super::{Format, ReadError, ReadOptions, Record, RecordMeta, record_id, text_lines};
+use super::orientation::from_component;
+use super::{
+    Format, Orientation, ReadError, ReadOptions, Record, RecordMeta, record_id, text_lines,
+};
 use crate::units::AccelUnit;
 
 /// 1-based index of the sample interval (ms) in the real header.
@@ -112,9 +115,13 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
         )
     })?;
 
-    // Integer header: skipped (nothing in it that the text and real header do not say).
+    // Integer header: only #54, the orientation, is read (leniently: a damaged value there
+    // leaves the orientation unknown, it does not fail the record).
     let mut idx = ntext;
     let ints = section(path, &lines, idx, "integer-header values follow")?;
+    let orientation_code = ints
+        .layout
+        .and_then(|l| int_value(&lines, idx + 1, l, INT_ORIENTATION));
     idx = idx.saturating_add(1).saturating_add(ints.lines);
 
     let reals = section(path, &lines, idx, "real-header values follow")?;
@@ -239,11 +246,17 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
     }
 
     let factor = unit.to_mps2();
+    let header = &lines[..idx.min(lines.len())];
+    let component = component(header);
+    let orientation = orientation_code
+        .and_then(orientation_from_code)
+        .or_else(|| component.as_deref().map(from_component))
+        .unwrap_or_default();
     Ok(vec![Record {
         id: record_id(path, None),
         source: path.to_path_buf(),
         format: Format::CosmosV2,
-        component: component(&lines[..idx.min(lines.len())]),
+        component,
         dt_s: dt,
         accel_mps2: values.into_iter().map(|v| v * factor).collect(),
         meta: RecordMeta {
@@ -257,8 +270,54 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
                 .map(|l| collapse(l.trim_start_matches("Statn No:"))),
             stated_units: Some(unit_text),
             stated_peak_mps2: stated_peak(&lines[..ntext.min(lines.len())]),
+            orientation,
+            location: location(header),
         },
     }])
+}
+
+/// 1-based index of the sensor orientation in the integer header.
+const INT_ORIENTATION: usize = 54;
+
+/// Integer-header value `k` (1-based) of the block starting at line index `start`, if it is
+/// there and a number.
+fn int_value(lines: &[&str], start: usize, layout: FixedLayout, k: usize) -> Option<i64> {
+    let per_line = layout.per_line.max(1);
+    let line = lines.get(start.checked_add((k - 1) / per_line)?)?;
+    let field = fixed_width_fields(line, layout.width).nth((k - 1) % per_line)?;
+    field.trim().parse().ok()
+}
+
+/// Integer-header #54, the orientation code of COSMOS v1.20 (table 2): 1-360 the azimuth
+/// clockwise from true north; 400 up, 401 down, 402 vertical; 500/501 radial/transverse,
+/// 600/601 longitudinal/tangential (to a structure), 700/701 H1/H2 of unknown azimuth.
+/// `None` for anything else (0 included, which files write for "not given": the sample
+/// AK.BMR BNZ file, a vertical, has 0 there), so the channel code is read instead.
+fn orientation_from_code(code: i64) -> Option<Orientation> {
+    match code {
+        1..=360 => Orientation::azimuth(code as f64),
+        400..=402 => Some(Orientation::Vertical),
+        500 | 501 | 600 | 601 | 700 | 701 => Some(Orientation::Horizontal { azimuth_deg: None }),
+        _ => None,
+    }
+}
+
+/// The location code of the `<SCNL>STA.CHA.NET.LOC` comment ("--" is SEED's blank), else
+/// the text after "Location:" on the "Sta Chan" line.
+fn location(header: &[&str]) -> Option<String> {
+    header
+        .iter()
+        .find_map(|l| {
+            let pos = l.find("<SCNL>")?;
+            let scnl = l[pos + 6..].split_whitespace().next()?;
+            let loc = scnl.split('.').nth(3)?;
+            Some((!loc.is_empty() && loc != "--").then(|| loc.to_string()))
+        })
+        .unwrap_or_else(|| {
+            let l = header.iter().find(|l| l.starts_with("Sta Chan"))?;
+            let t = l[l.find("Location:")? + "Location:".len()..].trim();
+            (!t.is_empty()).then(|| collapse(t))
+        })
 }
 
 fn collapse(s: &str) -> String {
@@ -358,6 +417,45 @@ mod tests {
             r.meta.event.as_deref(),
             Some("Test Earthquake of Fri Nov 30, 2018 17:29 UTC")
         );
+    }
+
+    #[test]
+    fn orientation_from_integer_header_54_else_the_channel_code() {
+        // The 4-integer sample has no #54: the SCNL channel BNZ says vertical.
+        let r = &read_str(&sample(4, "5.0", DATA)).unwrap()[0];
+        assert_eq!(r.meta.orientation, Orientation::Vertical);
+        assert_eq!(r.meta.location, None);
+        let h = Orientation::Horizontal { azimuth_deg: None };
+        for (code, channel, want) in [
+            ("360", "HNZ", Orientation::azimuth(0.0).unwrap()),
+            ("90", "HNZ", Orientation::azimuth(90.0).unwrap()),
+            ("135", "HN1", Orientation::azimuth(135.0).unwrap()),
+            ("400", "HNE", Orientation::Vertical),
+            ("700", "HNZ", h),
+            ("0", "HNE", Orientation::azimuth(90.0).unwrap()),
+            ("-999", "HN2", h),
+            ("0", "HNZ", Orientation::Vertical),
+        ] {
+            let mut ints = vec!["-999".to_string(); 60];
+            ints[53] = code.into();
+            let int_lines: Vec<String> = ints
+                .chunks(10)
+                .map(|c| c.iter().map(|v| format!("{v:>8}")).collect())
+                .collect();
+            let text = sample(4, "5.0", DATA)
+                .replace(
+                    "  4 Integer-header values follow on  1 lines, Format= (10I8)\n\
+                     \x20      2       1       4     120",
+                    &format!(
+                        " 60 Integer-header values follow on  6 lines, Format= (10I8)\n{}",
+                        int_lines.join("\n")
+                    ),
+                )
+                .replace("BMR.BNZ.AK.--", &format!("BMR.{channel}.AK.10"));
+            let r = &read_str(&text).unwrap()[0];
+            assert_eq!(r.meta.orientation, want, "#54 = {code}, channel {channel}");
+            assert_eq!(r.meta.location.as_deref(), Some("10"));
+        }
     }
 
     #[test]

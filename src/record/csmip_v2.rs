@@ -22,7 +22,10 @@ use super::fortran::{
     claimed_count, is_text_line, leading_number, max_fixed_values, number_after,
     parse_fortran_format, read_fixed_block,
 };
-use super::{Format, ReadError, ReadOptions, Record, RecordMeta, record_id, text_lines};
+use super::orientation::from_component;
+use super::{
+    Format, Orientation, ReadError, ReadOptions, Record, RecordMeta, record_id, text_lines,
+};
 use crate::units::AccelUnit;
 
 const ACCEL_MARKER: &str = "points of accel data";
@@ -129,6 +132,10 @@ fn read_channel(
         .iter()
         .find(|l| l.starts_with("Chan"))
         .map(|l| collapse(l));
+    let (orientation, location) = component
+        .as_deref()
+        .map(orientation_location)
+        .unwrap_or_default();
     let station = header.get(6).map(|l| {
         let name = l.split("  ").next().unwrap_or("").trim();
         match header.iter().find_map(|l| l.strip_prefix("Station No.")) {
@@ -159,9 +166,41 @@ fn read_channel(
             station,
             stated_units: Some(unit_text),
             stated_peak_mps2,
+            orientation,
+            location,
         },
     };
     Ok((record, after))
+}
+
+/// The orientation of "Chan 1: 360 Deg" / "Chan 2: Up" / "Chan 1: H1", and what else the
+/// line says, taken as the sensor's location in a structure ("Chan 5: Roof 90 Deg"). An
+/// azimuth followed by "Deg" is the orientation wherever it stands (a floor number is not);
+/// otherwise the first word that names one.
+fn orientation_location(chan: &str) -> (Orientation, Option<String>) {
+    let after = chan.split_once(':').map_or("", |(_, rest)| rest);
+    let tokens: Vec<&str> = after
+        .split(|c: char| c.is_whitespace() || c == ',' || c == ':')
+        .filter(|t| !t.is_empty())
+        .collect();
+    let is_deg = |t: &str| ["DEG", "DEG.", "DEGREES"].contains(&t.to_ascii_uppercase().as_str());
+    let found = (0..tokens.len())
+        .find(|&i| tokens.get(i + 1).is_some_and(|t| is_deg(t)))
+        .or_else(|| (0..tokens.len()).find(|&i| from_component(tokens[i]) != Orientation::Unknown));
+    let Some(i) = found else {
+        return (Orientation::Unknown, None);
+    };
+    let orientation = from_component(tokens[i]);
+    let used = if tokens.get(i + 1).is_some_and(|t| is_deg(t)) {
+        i..i + 2
+    } else {
+        i..i + 1
+    };
+    let rest: Vec<&str> = (0..tokens.len())
+        .filter(|k| !used.contains(k))
+        .map(|k| tokens[k])
+        .collect();
+    (orientation, (!rest.is_empty()).then(|| rest.join(" ")))
 }
 
 fn collapse(s: &str) -> String {
@@ -262,6 +301,35 @@ mod tests {
         let e = read_str(&text).unwrap_err();
         assert_eq!(e.line, Some(11), "{e}");
         assert!(e.message.contains("columns 11-20"), "{e}");
+    }
+
+    #[test]
+    fn channel_orientation_and_location() {
+        let h = Orientation::Horizontal { azimuth_deg: None };
+        for (line, orientation, location) in [
+            ("Chan 1: H1", h, None),
+            ("Chan 2: Up", Orientation::Vertical, None),
+            ("Chan 1: 360 Deg", Orientation::azimuth(0.0).unwrap(), None),
+            ("Chan 3: 90 Deg", Orientation::azimuth(90.0).unwrap(), None),
+            (
+                "Chan 5: Roof, 270 Deg",
+                Orientation::azimuth(270.0).unwrap(),
+                Some("Roof"),
+            ),
+            (
+                "Chan 7: Level 2 180 Deg",
+                Orientation::azimuth(180.0).unwrap(),
+                Some("Level 2"),
+            ),
+            ("Chan 9: Roof Up", Orientation::Vertical, Some("Roof")),
+            ("Chan 4:", Orientation::Unknown, None),
+        ] {
+            assert_eq!(
+                orientation_location(line),
+                (orientation, location.map(str::to_string)),
+                "{line}"
+            );
+        }
     }
 
     #[test]

@@ -20,7 +20,9 @@
 use std::path::Path;
 
 use super::fortran::{leading_number, read_free_values};
-use super::{Format, ReadError, ReadOptions, Record, RecordMeta, record_id, text_lines};
+use super::{
+    Format, Orientation, ReadError, ReadOptions, Record, RecordMeta, record_id, text_lines,
+};
 use crate::units::GAL_MPS2;
 
 const HEADER_LINES: usize = 17;
@@ -40,6 +42,29 @@ pub fn sniff(text: &str) -> bool {
     lines.first().is_some_and(|l| l.starts_with("Origin Time"))
         && field(&lines, "Sampling Freq(Hz)").is_some()
         && field(&lines, "Scale Factor").is_some()
+}
+
+/// KiK-net numbers its channels (1-3 borehole, 4-6 surface, each N-S, E-W, U-D); K-NET
+/// writes the direction. Orientation and sensor location from either.
+fn orientation_location(dir: &str) -> (Orientation, Option<String>) {
+    let location = match dir {
+        "1" | "2" | "3" => Some("borehole".to_string()),
+        "4" | "5" | "6" => Some("surface".to_string()),
+        _ => None,
+    };
+    let orientation = match dir {
+        // NIED's nominal directions: the borehole sensors' real azimuths are published
+        // apart from the files, so N-S and E-W are what the file itself says.
+        "1" | "4" => Orientation::Horizontal {
+            azimuth_deg: Some(0.0),
+        },
+        "2" | "5" => Orientation::Horizontal {
+            azimuth_deg: Some(90.0),
+        },
+        "3" | "6" => Orientation::Vertical,
+        other => super::orientation::from_component(other),
+    };
+    (orientation, location)
 }
 
 /// KiK-net numbers its channels; K-NET writes the direction.
@@ -124,11 +149,13 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
     let stated_peak_mps2 = field(&lines, "Max. Acc. (gal)")
         .and_then(|(_, v)| leading_number(v))
         .map(|v| v * GAL_MPS2);
+    let dir = text_of("Dir.");
+    let (orientation, location) = dir.as_deref().map(orientation_location).unwrap_or_default();
     Ok(vec![Record {
         id: record_id(path, None),
         source: path.to_path_buf(),
         format: Format::Knet,
-        component: text_of("Dir.").map(|d| component(&d)),
+        component: dir.map(|d| component(&d)),
         dt_s: dt,
         accel_mps2: accel,
         meta: RecordMeta {
@@ -136,6 +163,8 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
             station: text_of("Station Code"),
             stated_units: Some(format!("counts × {scale_text}")),
             stated_peak_mps2,
+            orientation,
+            location,
         },
     }])
 }
@@ -215,6 +244,19 @@ mod tests {
     fn kiknet_channel_numbers() {
         let r = &read_str(&sample("4", "10Hz", "1", DATA)).unwrap()[0];
         assert_eq!(r.component.as_deref(), Some("N-S surface (KiK-net ch 4)"));
+        assert_eq!(r.meta.orientation.azimuth_deg(), Some(0.0));
+        assert_eq!(r.meta.location.as_deref(), Some("surface"));
+        for (dir, orientation, location) in [
+            ("2", Orientation::azimuth(90.0).unwrap(), Some("borehole")),
+            ("3", Orientation::Vertical, Some("borehole")),
+            ("6", Orientation::Vertical, Some("surface")),
+            ("E-W", Orientation::azimuth(90.0).unwrap(), None),
+            ("U-D", Orientation::Vertical, None),
+        ] {
+            let r = &read_str(&sample(dir, "10Hz", "1", DATA)).unwrap()[0];
+            assert_eq!(r.meta.orientation, orientation, "Dir. {dir}");
+            assert_eq!(r.meta.location.as_deref(), location, "Dir. {dir}");
+        }
     }
 
     #[test]

@@ -16,6 +16,7 @@ pub mod fortran;
 pub mod ground;
 pub mod inputs;
 pub mod knet;
+pub mod orientation;
 pub mod peer_at2;
 pub mod smc;
 pub mod text;
@@ -29,6 +30,7 @@ pub use classify::NotRecord;
 pub use inputs::{
     ExpandedInputs, InputFile, InputNote, SourceOutcome, expand_inputs, read_input, read_input_each,
 };
+pub use orientation::Orientation;
 
 use crate::units::AccelUnit;
 
@@ -108,6 +110,13 @@ pub struct RecordMeta {
     pub stated_units: Option<String>,
     /// Peak acceleration stated in the header, converted to m/s², when the header gives one.
     pub stated_peak_mps2: Option<f64>,
+    /// Which way the component points, as the file says (pairing reads it: verticals are
+    /// never paired, h1 is the smaller azimuth).
+    pub orientation: Orientation,
+    /// Where at the station the sensor sits, when a station has several: KiK-net
+    /// "surface"/"borehole", a CSMIP structure location, a COSMOS/SEED location code.
+    /// Components pair only within one location.
+    pub location: Option<String>,
 }
 
 /// One validated acceleration time series, SI units.

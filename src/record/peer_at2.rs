@@ -139,6 +139,10 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
     let values = read_free_values(path, &lines, HEADER_LINES, Some(npts), "acceleration")?;
     let factor = unit.to_mps2();
     let (event, station, component) = parse_title(lines[1]);
+    let orientation = component
+        .as_deref()
+        .map(super::orientation::from_component)
+        .unwrap_or_default();
     Ok(vec![Record {
         id: record_id(path, None),
         source: path.to_path_buf(),
@@ -151,6 +155,8 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
             station,
             stated_units: Some(unit_text.to_string()),
             stated_peak_mps2: None,
+            orientation,
+            location: None,
         },
     }])
 }

@@ -196,6 +196,10 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
         .and_then(|p| comments.get(p + 1))
         .map(|l| peer_title(l.trim_start_matches('|')))
         .unwrap_or_default();
+    let orientation = component
+        .as_deref()
+        .map(super::orientation::from_component)
+        .unwrap_or_default();
     let gal = AccelUnit::Gal.to_mps2();
     let stated_peak_mps2 = lines
         .get(6)
@@ -213,6 +217,8 @@ pub fn read(path: &Path, text: &str, _opts: &ReadOptions) -> Result<Vec<Record>,
             station,
             stated_units: Some("cm/s2 (SMC convention)".into()),
             stated_peak_mps2,
+            orientation,
+            location: None,
         },
     }])
 }
