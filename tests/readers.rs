@@ -914,3 +914,96 @@ fn read_bytes_equals_read_file_on_every_sample() {
         assert_eq!(a, b, "{file}");
     }
 }
+
+#[test]
+fn orientation_and_location_of_every_sample() {
+    use quakespec::record::Orientation;
+    let az = |deg: f64| Orientation::azimuth(deg).unwrap();
+    let h_unknown = Orientation::Horizontal { azimuth_deg: None };
+    let cases: Vec<(&str, Vec<(Orientation, Option<&str>)>)> = vec![
+        (
+            "peer_at2/RSN6_IMPVALL.I_I-ELC180-hor1.AT2",
+            vec![(az(180.0), None)],
+        ),
+        (
+            "peer_at2/RSN6_IMPVALL.I_I-ELC270-hor2.AT2",
+            vec![(az(270.0), None)],
+        ),
+        (
+            "peer_at2/RSN753_LOMAP_CLS000-hor1.AT2",
+            vec![(az(0.0), None)],
+        ),
+        (
+            "peer_at2/RSN753_LOMAP_CLS090-hor2.AT2",
+            vec![(az(90.0), None)],
+        ),
+        (
+            "peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2",
+            vec![(az(90.0), None)],
+        ),
+        // "360" in the header: north, 0.
+        (
+            "peer_at2/RSN1690_NORTH151_SYL360-hor2.AT2",
+            vec![(az(0.0), None)],
+        ),
+        (
+            "peer_at2/RSN8883_14383980_13849090.AT2",
+            vec![(az(90.0), None)],
+        ),
+        (
+            "peer_at2/RSN8883_14383980_13849360.AT2",
+            vec![(az(0.0), None)],
+        ),
+        ("peer_at2/NGA_no_1063_RRS228.AT2", vec![(az(228.0), None)]),
+        ("smc/A-CAT090.AT2.smc", vec![(az(90.0), None)]),
+        ("smc/A-CAT180.AT2.smc", vec![(az(180.0), None)]),
+        ("knet/AOM0031801241951.NS", vec![(az(0.0), None)]),
+        ("knet/AOM0031801241951.EW", vec![(az(90.0), None)]),
+        (
+            "knet/AICH040010061330.NS2",
+            vec![(az(0.0), Some("surface"))],
+        ),
+        (
+            "knet/AICH040010061330.EW2",
+            vec![(az(90.0), Some("surface"))],
+        ),
+        // Integer-header #54 is 0 (not given) there; the channel code BNZ says vertical.
+        (
+            "cosmos_v2c/us1000hyfh_akbmrp_AKBMR--n.1000hyfh.BNZ.--.acc.V2c",
+            vec![(Orientation::Vertical, None)],
+        ),
+        // "Chan 1: H1", "Chan 2: Up", "Chan 3: H2": horizontals of unstated azimuth.
+        (
+            "csmip_v2/CE58667.V2",
+            vec![
+                (h_unknown, None),
+                (Orientation::Vertical, None),
+                (h_unknown, None),
+            ],
+        ),
+        // Text files say nothing of the component.
+        (
+            "csv/elcentro_chopra.csv",
+            vec![(Orientation::Unknown, None)],
+        ),
+        (
+            "csv/Kocaeli_1999_ATS-090.csv",
+            vec![(Orientation::Unknown, None)],
+        ),
+        (
+            "csv/Chi-Chi_1999_TCU068-090.csv",
+            vec![(Orientation::Unknown, None)],
+        ),
+    ];
+    let mut covered = 0;
+    for (file, want) in &cases {
+        let recs = read(file);
+        let got: Vec<(Orientation, Option<&str>)> = recs
+            .iter()
+            .map(|r| (r.meta.orientation, r.meta.location.as_deref()))
+            .collect();
+        assert_eq!(&got, want, "{file}");
+        covered += recs.len();
+    }
+    assert_eq!(covered, EXPECTED.len(), "every sample record listed");
+}
