@@ -1,6 +1,8 @@
 //! Spectra from peaks: SD, SV, SA and the pseudo-spectra PSV = ω·SD, PSA = ω²·SD; and
-//! [`table`], the spectra of many records as rows.
+//! [`table`], the spectra of many records as rows; [`rotd`], the orientation-independent
+//! measures of horizontal pairs (RotD00/50/100, GMRotI50).
 
+pub mod rotd;
 pub mod table;
 
 pub use table::{SpectraRow, SpectraTable};

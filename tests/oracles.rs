@@ -73,61 +73,11 @@ fn peer_nga_west2_rsn8883_psa_within_0_1_percent() {
     }
 }
 
-/// One period group of Boore's smc2psa_rot output.
-struct BooreRow {
-    period_s: f64,
-    aa_gal: [f64; 2],
-    psa_gal: [f64; 2],
-}
-
-/// Parse the A-CAT090/A-CAT180 row of smc2psa_rot's output: after the `damp` column,
-/// groups of 14 columns per period (PERxx, npts_subset, aa_1_ar, aa_2_ar, psa_1_ar,
-/// psa_2_ar, ...). The period comes from the data row (labels truncate it).
-fn boore_cat_rows() -> Vec<BooreRow> {
-    let text = std::fs::read_to_string(common::data(
-        "oracles/smc2psa_rot_gmrot_rot_osc_ts.damp0.050.out",
-    ))
-    .unwrap();
-    let lines: Vec<&str> = text.lines().collect();
-    let header = lines
-        .iter()
-        .find(|l| l.trim_start().starts_with("file1"))
-        .unwrap();
-    let names: Vec<&str> = header.split_whitespace().collect();
-    let row = lines
-        .iter()
-        .find(|l| l.contains("A-CAT090.AT2.smc"))
-        .unwrap();
-    let vals: Vec<&str> = row.split_whitespace().collect();
-    assert_eq!(names.len(), vals.len(), "header and row align");
-    let damp = names.iter().position(|n| *n == "damp").unwrap();
-    assert_eq!(vals[damp].parse::<f64>().unwrap(), 0.05);
-    assert_eq!(vals[0], "A-CAT090.AT2.smc");
-    let mut out = Vec::new();
-    let mut i = damp + 1;
-    while i + 14 <= names.len() {
-        assert!(
-            names[i].starts_with("PER"),
-            "group starts with PER at column {i}"
-        );
-        assert_eq!(names[i + 2], "aa_1_ar");
-        assert_eq!(names[i + 4], "psa_1_ar");
-        let f = |k: usize| vals[i + k].parse::<f64>().unwrap();
-        out.push(BooreRow {
-            period_s: f(0),
-            aa_gal: [f(2), f(3)],
-            psa_gal: [f(4), f(5)],
-        });
-        i += 14;
-    }
-    out
-}
-
 /// Boore's smc2psa_rot (exact piecewise-linear integration) for the CAT pair at 5 %: PSA and
 /// SA within 0.3 % at every period, and within 0.01 % where the printed period is exact.
 #[test]
 fn boore_smc2psa_cat_pair_psa_and_sa_within_0_3_percent() {
-    let rows = boore_cat_rows();
+    let rows = common::oracles::boore_cat().rows;
     assert!(rows.len() >= 100, "{} periods", rows.len());
     let grid = OscillatorGrid::new(rows.iter().map(|r| r.period_s).collect(), vec![0.05]).unwrap();
     for (c, file) in [
@@ -145,8 +95,7 @@ fn boore_smc2psa_cat_pair_psa_and_sa_within_0_3_percent() {
                 // reciprocals (0.0667 for 1/15 s), off the period Boore used by up to 0.05 %,
                 // which moves PSA by up to ~0.3 % on this record. The exact ones must agree to
                 // 0.01 % (seen: up to 0.0061 %, at T = 1.7 s); the rest to the 0.3 %.
-                let exact_period =
-                    ((p.period_s * 1000.0).round() - p.period_s * 1000.0).abs() < 1e-9;
+                let exact_period = common::oracles::boore_period_exact(p.period_s);
                 let (tolerance, psa, sa) = if exact_period {
                     (1e-4, "PSA (exact periods)", "SA (exact periods)")
                 } else {

@@ -100,7 +100,7 @@ fn max_abs(m: f64, x: f64) -> f64 {
 /// instantiated inside `target_feature(enable = "fma")` functions; elsewhere `mul_add`
 /// would call a slow software fma).
 #[inline(always)]
-fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+pub(crate) fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
     if FMA { a.mul_add(b, c) } else { a * b + c }
 }
 

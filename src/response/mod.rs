@@ -185,13 +185,18 @@ pub trait Backend: Send + Sync {
 /// first tail segment ramps linearly from the last sample to zero, as the piecewise-linear
 /// convention implies).
 pub fn excitation(record: &Record, tail_s: f64) -> std::borrow::Cow<'_, [f64]> {
-    let n_tail = tail_samples(record.dt_s, tail_s);
+    excitation_of(&record.accel_mps2, record.dt_s, tail_s)
+}
+
+/// [`excitation`] of samples `accel_mps2` at step `dt_s` (the pair engine's components).
+pub fn excitation_of(accel_mps2: &[f64], dt_s: f64, tail_s: f64) -> std::borrow::Cow<'_, [f64]> {
+    let n_tail = tail_samples(dt_s, tail_s);
     if n_tail == 0 {
-        std::borrow::Cow::Borrowed(&record.accel_mps2)
+        std::borrow::Cow::Borrowed(accel_mps2)
     } else {
-        let mut v = Vec::with_capacity(record.npts() + n_tail);
-        v.extend_from_slice(&record.accel_mps2);
-        v.resize(record.npts() + n_tail, 0.0);
+        let mut v = Vec::with_capacity(accel_mps2.len() + n_tail);
+        v.extend_from_slice(accel_mps2);
+        v.resize(accel_mps2.len() + n_tail, 0.0);
         std::borrow::Cow::Owned(v)
     }
 }

@@ -31,7 +31,13 @@ pub fn oscillator_peaks(osc: Oscillator, dt_s: f64, accel_mps2: &[f64]) -> Peaks
 /// One step of the recurrence, x[k+1] = A x[k] + B0 a[k] + B1 a[k+1], with x = (u, u') and
 /// `a` = A ([`Coefficients::a`], formed once per oscillator).
 #[inline(always)]
-fn step(a: &[[f64; 2]; 2], c: &Coefficients, (u, v): (f64, f64), ak: f64, ak1: f64) -> (f64, f64) {
+pub(crate) fn step(
+    a: &[[f64; 2]; 2],
+    c: &Coefficients,
+    (u, v): (f64, f64),
+    ak: f64,
+    ak1: f64,
+) -> (f64, f64) {
     (
         a[0][0] * u + a[0][1] * v + c.b0[0] * ak + c.b1[0] * ak1,
         a[1][0] * u + a[1][1] * v + c.b0[1] * ak + c.b1[1] * ak1,

@@ -2,6 +2,8 @@
 //! test runs on all of them.
 #![allow(dead_code)]
 
+pub mod oracles;
+
 use std::path::{Path, PathBuf};
 
 use std::sync::OnceLock;
@@ -10,6 +12,8 @@ use quakespec::grid::OscillatorGrid;
 use quakespec::record::{self, FileOutcome, ReadOptions, Record};
 use quakespec::response::cpu::CpuBackend;
 use quakespec::response::gpu::{GpuBackend, GpuError, Precision};
+use quakespec::response::pairs::reference::PairReferenceBackend;
+use quakespec::response::pairs::{PairBackend, PairInput};
 use quakespec::response::reference::ReferenceBackend;
 use quakespec::response::{Backend, RecordPeaks, ResponseOptions};
 
@@ -171,4 +175,94 @@ pub fn peaks_on_every_backend(
             (b, peaks)
         })
         .collect()
+}
+
+/// A pair backend under test, with the agreement with the pair reference it promises
+/// (relative to each oscillator's largest peak over angles, `pairs::compare_peaks`).
+pub struct TestPairBackend {
+    pub label: &'static str,
+    pub backend: &'static dyn PairBackend,
+    pub rel_tol: f64,
+}
+
+/// Every pair backend this machine can run: the reference and the fast CPU backend agree to
+/// rounding (FMA's single roundings, ~1e-14 seen).
+pub fn pair_backends() -> Vec<TestPairBackend> {
+    vec![
+        TestPairBackend {
+            label: "pair reference",
+            backend: &PairReferenceBackend,
+            rel_tol: 0.0,
+        },
+        TestPairBackend {
+            label: "cpu",
+            backend: &CpuBackend,
+            rel_tol: 1e-12,
+        },
+    ]
+}
+
+/// A pair of two bundled one-component files (relative to data/records), cut to their
+/// common length; `id` names it.
+pub fn pair_of(id: &str, h1: &str, h2: &str) -> PairInput {
+    let a = read(&format!("records/{h1}")).remove(0);
+    let b = read(&format!("records/{h2}")).remove(0);
+    pair_from(id, &a, &b)
+}
+
+fn pair_from(id: &str, a: &Record, b: &Record) -> PairInput {
+    assert_eq!(a.dt_s, b.dt_s, "{id}: one time step");
+    let n = a.npts().min(b.npts());
+    PairInput {
+        id: id.into(),
+        dt_s: a.dt_s,
+        h1_mps2: a.accel_mps2[..n].to_vec(),
+        h2_mps2: b.accel_mps2[..n].to_vec(),
+    }
+}
+
+/// Every horizontal pair among the bundled records (by hand: pairing them is another
+/// module's job): h1 first as the files name it.
+pub fn sample_pairs() -> Vec<PairInput> {
+    let mut v = vec![
+        pair_of("A-CAT", "smc/A-CAT090.AT2.smc", "smc/A-CAT180.AT2.smc"),
+        pair_of(
+            "RSN8883_14383980",
+            "peer_at2/RSN8883_14383980_13849360.AT2",
+            "peer_at2/RSN8883_14383980_13849090.AT2",
+        ),
+        pair_of(
+            "RSN1690_NORTH151_SYL",
+            "peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2",
+            "peer_at2/RSN1690_NORTH151_SYL360-hor2.AT2",
+        ),
+        pair_of(
+            "RSN6_IMPVALL.I_I-ELC",
+            "peer_at2/RSN6_IMPVALL.I_I-ELC180-hor1.AT2",
+            "peer_at2/RSN6_IMPVALL.I_I-ELC270-hor2.AT2",
+        ),
+        pair_of(
+            "RSN753_LOMAP_CLS",
+            "peer_at2/RSN753_LOMAP_CLS000-hor1.AT2",
+            "peer_at2/RSN753_LOMAP_CLS090-hor2.AT2",
+        ),
+        pair_of(
+            "AOM0031801241951",
+            "knet/AOM0031801241951.NS",
+            "knet/AOM0031801241951.EW",
+        ),
+        pair_of(
+            "AICH040010061330",
+            "knet/AICH040010061330.NS2",
+            "knet/AICH040010061330.EW2",
+        ),
+    ];
+    let csmip = read("records/csmip_v2/CE58667.V2");
+    let horizontal: Vec<&Record> = csmip
+        .iter()
+        .filter(|r| !r.component.as_deref().unwrap_or("").contains("Up"))
+        .collect();
+    assert_eq!(horizontal.len(), 2, "CE58667: two horizontal channels");
+    v.push(pair_from("CE58667", horizontal[0], horizontal[1]));
+    v
 }

@@ -1,0 +1,428 @@
+//! The fast CPU pair backend: both components of [`LANES`] oscillators advanced together,
+//! and the angle loop run only at the steps where some angle's peak can grow.
+//!
+//! Work is split into (pair, block of oscillators) tasks that rayon spreads over the
+//! threads, as the single-component backend does ([`crate::response::cpu`]). A block's
+//! oscillators share the sub-step count ns (peer mode), so one time loop serves them.
+//!
+//! The skip is exact, not an approximation (issue 10): |u_θ| = |u1 cos θ + u2 sin θ| ≤
+//! r = √(u1² + u2²) by Cauchy–Schwarz, so at a step where r ≤ m = min over angles of the
+//! running peaks no angle's peak can change. Each lane keeps m² and compares r² with it;
+//! the angle loop runs for the lanes above it only. Once the response has turned through
+//! every direction, m is of the order of RotD00 and the loop runs at the few steps where
+//! the response is larger than that.
+
+use std::borrow::Cow;
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use rayon::prelude::*;
+
+use super::{
+    Angles, PairBackend, PairInput, PairPeaks, check_request, rigid_angle_peaks, substep_accel,
+};
+use crate::grid::OscillatorGrid;
+use crate::response::cpu::{CpuBackend, LANES, madd, simd_level};
+use crate::response::{PeakMode, ResponseError, ResponseOptions, coefficients};
+
+/// Angles are processed in chunks of this many (one AVX-512 register of f64, two AVX2):
+/// the angle table is padded to a multiple of it by repeating angle 0, whose peak is then
+/// held twice (harmless: a repeated value changes neither a maximum nor the minimum).
+const ANGLE_CHUNK: usize = 8;
+
+/// cos θ and sin θ of every angle, padded to a multiple of [`ANGLE_CHUNK`].
+struct AngleTable {
+    n: usize,
+    cos: Vec<f64>,
+    sin: Vec<f64>,
+}
+
+impl AngleTable {
+    fn new(angles: Angles) -> Self {
+        let cs = angles.cos_sin();
+        let n = cs.len();
+        let padded = n.div_ceil(ANGLE_CHUNK) * ANGLE_CHUNK;
+        let at = |i: usize| cs[if i < n { i } else { 0 }];
+        AngleTable {
+            n,
+            cos: (0..padded).map(|i| at(i).0).collect(),
+            sin: (0..padded).map(|i| at(i).1).collect(),
+        }
+    }
+
+    fn padded(&self) -> usize {
+        self.cos.len()
+    }
+}
+
+/// One block of oscillators' coefficients (for the sub-step h = dt/ns), structure of arrays.
+#[derive(Clone)]
+struct PairBlock {
+    ns: u32,
+    a11: [f64; LANES],
+    a12: [f64; LANES],
+    a21: [f64; LANES],
+    a22: [f64; LANES],
+    b0u: [f64; LANES],
+    b0v: [f64; LANES],
+    b1u: [f64; LANES],
+    b1v: [f64; LANES],
+    /// Grid indices of the lanes; `None` for padding lanes (all coefficients 0: their
+    /// state stays 0 and never passes the skip test).
+    index: [Option<usize>; LANES],
+}
+
+/// Blocks for every oscillator of the grid with T > 0 at step `dt_s`, grouped by their
+/// sub-step count under `peaks` (in grid order within a group).
+fn blocks(grid: &OscillatorGrid, dt_s: f64, peaks: PeakMode) -> Vec<PairBlock> {
+    let mut by_ns: Vec<(u32, Vec<usize>)> = Vec::new();
+    for i in 0..grid.len() {
+        let osc = grid.oscillator(i);
+        if osc.period_s == 0.0 {
+            continue;
+        }
+        let ns = peaks.substeps(osc.period_s, dt_s);
+        match by_ns.iter_mut().find(|(n, _)| *n == ns) {
+            Some((_, v)) => v.push(i),
+            None => by_ns.push((ns, vec![i])),
+        }
+    }
+    let mut out = Vec::new();
+    for (ns, members) in by_ns {
+        for chunk in members.chunks(LANES) {
+            let mut b = PairBlock {
+                ns,
+                a11: [0.0; LANES],
+                a12: [0.0; LANES],
+                a21: [0.0; LANES],
+                a22: [0.0; LANES],
+                b0u: [0.0; LANES],
+                b0v: [0.0; LANES],
+                b1u: [0.0; LANES],
+                b1v: [0.0; LANES],
+                index: [None; LANES],
+            };
+            for (l, &i) in chunk.iter().enumerate() {
+                let c = coefficients::exact(grid.oscillator(i), dt_s / ns as f64);
+                let a = c.a();
+                b.a11[l] = a[0][0];
+                b.a12[l] = a[0][1];
+                b.a21[l] = a[1][0];
+                b.a22[l] = a[1][1];
+                b.b0u[l] = c.b0[0];
+                b.b0v[l] = c.b0[1];
+                b.b1u[l] = c.b1[0];
+                b.b1v[l] = c.b1[1];
+                b.index[l] = Some(i);
+            }
+            out.push(b);
+        }
+    }
+    out
+}
+
+/// Lane `l`'s angle loop: every angle's peak raised to |x cos θ + y sin θ| where larger,
+/// and the new minimum over angles returned. Vectorized across angles; the minimum is kept
+/// in [`ANGLE_CHUNK`] partial minima (an element-wise operation, not a reduction, so no
+/// reassociation is needed for SIMD).
+#[inline(always)]
+fn raise_angles<const FMA: bool>(peaks: &mut [f64], t: &AngleTable, x: f64, y: f64) -> f64 {
+    let mut m = [f64::INFINITY; ANGLE_CHUNK];
+    for ((p, c), s) in peaks
+        .chunks_exact_mut(ANGLE_CHUNK)
+        .zip(t.cos.chunks_exact(ANGLE_CHUNK))
+        .zip(t.sin.chunks_exact(ANGLE_CHUNK))
+    {
+        for q in 0..ANGLE_CHUNK {
+            let val = madd::<FMA>(x, c[q], y * s[q]).abs();
+            // Selects, not f64::max/min: their NaN rules block vectorization.
+            let np = if val > p[q] { val } else { p[q] };
+            p[q] = np;
+            m[q] = if np < m[q] { np } else { m[q] };
+        }
+    }
+    m.iter()
+        .fold(f64::INFINITY, |a, &b| if b < a { b } else { a })
+}
+
+/// The time loop over one block: per lane, the peaks at every (padded) angle,
+/// `out[l * padded + angle]`.
+///
+/// Per lane and component the arithmetic is the single-component backend's recurrence
+/// (the input terms formed off the u, v dependency chain, multiply-adds fused where the CPU
+/// has FMA), so the states equal the reference's to rounding.
+#[inline(always)]
+fn run_block_generic<const FMA: bool>(
+    b: &PairBlock,
+    h1: &[f64],
+    h2: &[f64],
+    t: &AngleTable,
+) -> Vec<f64> {
+    let np = t.padded();
+    let mut peaks = vec![0.0_f64; LANES * np];
+    let (mut u1, mut v1) = ([0.0_f64; LANES], [0.0_f64; LANES]);
+    let (mut u2, mut v2) = ([0.0_f64; LANES], [0.0_f64; LANES]);
+    // Per lane, the square of the smallest running peak over angles.
+    let mut min2 = [0.0_f64; LANES];
+    let ns = b.ns;
+    for k in 0..h1.len().saturating_sub(1) {
+        for j in 0..ns {
+            let p0 = substep_accel(h1[k], h1[k + 1], j, ns);
+            let p1 = substep_accel(h1[k], h1[k + 1], j + 1, ns);
+            let q0 = substep_accel(h2[k], h2[k + 1], j, ns);
+            let q1 = substep_accel(h2[k], h2[k + 1], j + 1, ns);
+            let mut r2 = [0.0_f64; LANES];
+            for l in 0..LANES {
+                let lu1 = madd::<FMA>(b.b0u[l], p0, b.b1u[l] * p1);
+                let lv1 = madd::<FMA>(b.b0v[l], p0, b.b1v[l] * p1);
+                let lu2 = madd::<FMA>(b.b0u[l], q0, b.b1u[l] * q1);
+                let lv2 = madd::<FMA>(b.b0v[l], q0, b.b1v[l] * q1);
+                let nu1 = madd::<FMA>(b.a11[l], u1[l], madd::<FMA>(b.a12[l], v1[l], lu1));
+                let nv1 = madd::<FMA>(b.a21[l], u1[l], madd::<FMA>(b.a22[l], v1[l], lv1));
+                let nu2 = madd::<FMA>(b.a11[l], u2[l], madd::<FMA>(b.a12[l], v2[l], lu2));
+                let nv2 = madd::<FMA>(b.a21[l], u2[l], madd::<FMA>(b.a22[l], v2[l], lv2));
+                u1[l] = nu1;
+                v1[l] = nv1;
+                u2[l] = nu2;
+                v2[l] = nv2;
+                r2[l] = madd::<FMA>(nu1, nu1, nu2 * nu2);
+            }
+            let mut any = false;
+            for l in 0..LANES {
+                any |= r2[l] > min2[l];
+            }
+            if any {
+                for l in 0..LANES {
+                    if r2[l] > min2[l] {
+                        let m =
+                            raise_angles::<FMA>(&mut peaks[l * np..(l + 1) * np], t, u1[l], u2[l]);
+                        min2[l] = m * m;
+                    }
+                }
+            }
+        }
+    }
+    peaks
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,fma")]
+fn run_block_avx512(b: &PairBlock, h1: &[f64], h2: &[f64], t: &AngleTable) -> Vec<f64> {
+    run_block_generic::<true>(b, h1, h2, t)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn run_block_avx2(b: &PairBlock, h1: &[f64], h2: &[f64], t: &AngleTable) -> Vec<f64> {
+    run_block_generic::<true>(b, h1, h2, t)
+}
+
+fn run_block(b: &PairBlock, h1: &[f64], h2: &[f64], t: &AngleTable) -> Vec<f64> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let fma = std::arch::is_x86_feature_detected!("fma");
+        if fma && std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F and FMA (checked just above).
+            return unsafe { run_block_avx512(b, h1, h2, t) };
+        }
+        if fma && std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 and FMA (checked just above).
+            return unsafe { run_block_avx2(b, h1, h2, t) };
+        }
+    }
+    run_block_generic::<false>(b, h1, h2, t)
+}
+
+/// A pair's excitation and the blocks of its time step; or why it cannot be computed.
+type Prepared<'a> = Result<(Cow<'a, [f64]>, Cow<'a, [f64]>, Arc<Vec<PairBlock>>), ResponseError>;
+
+/// Pair peaks for a batch (exact method; `samples` and `peer`): rayon over every
+/// (pair, block), so a batch of one pair still uses every thread.
+fn pair_batch(
+    pairs: &[PairInput],
+    grid: &OscillatorGrid,
+    opts: &ResponseOptions,
+    angles: Angles,
+) -> Vec<Result<PairPeaks, ResponseError>> {
+    let table = AngleTable::new(angles);
+    let n = table.n;
+    // Coefficients depend on dt only: build each distinct dt's blocks once.
+    let mut by_dt: HashMap<u64, Arc<Vec<PairBlock>>> = HashMap::new();
+    for p in pairs {
+        if p.check(opts.tail_s).is_ok() {
+            by_dt
+                .entry(p.dt_s.to_bits())
+                .or_insert_with(|| Arc::new(blocks(grid, p.dt_s, opts.peaks)));
+        }
+    }
+    let prepared: Vec<Prepared<'_>> = pairs
+        .par_iter()
+        .map(|p| {
+            p.check(opts.tail_s)?;
+            let (h1, h2) = p.excitation(opts.tail_s);
+            Ok((h1, h2, by_dt[&p.dt_s.to_bits()].clone()))
+        })
+        .collect();
+    let tasks: Vec<(usize, usize)> = prepared
+        .iter()
+        .enumerate()
+        .filter_map(|(pi, p)| p.as_ref().ok().map(|(_, _, bs)| (pi, bs.len())))
+        .flat_map(|(pi, nb)| (0..nb).map(move |bi| (pi, bi)))
+        .collect();
+    let results: Vec<(usize, usize, Vec<f64>)> = tasks
+        .par_iter()
+        .map(|&(pi, bi)| {
+            let Ok((h1, h2, bs)) = &prepared[pi] else {
+                unreachable!("tasks are made for prepared pairs only")
+            };
+            (pi, bi, run_block(&bs[bi], h1, h2, &table))
+        })
+        .collect();
+    let has_rigid = grid.periods_s.contains(&0.0);
+    let mut out: Vec<Result<PairPeaks, ResponseError>> = prepared
+        .par_iter()
+        .map(|p| {
+            let (h1, h2, _) = p.as_ref().map_err(Clone::clone)?;
+            let mut sd_m = vec![0.0; grid.len() * n];
+            if has_rigid {
+                // The same for every damping: computed once.
+                let rigid = rigid_angle_peaks(h1, h2, &angles.cos_sin());
+                for i in 0..grid.len() {
+                    if grid.oscillator(i).period_s == 0.0 {
+                        sd_m[i * n..(i + 1) * n].copy_from_slice(&rigid);
+                    }
+                }
+            }
+            Ok(PairPeaks { n_angles: n, sd_m })
+        })
+        .collect();
+    let np = table.padded();
+    for (pi, bi, peaks) in results {
+        let Ok((_, _, bs)) = &prepared[pi] else {
+            unreachable!("results are for prepared pairs only")
+        };
+        let Ok(dest) = &mut out[pi] else {
+            unreachable!("prepared pairs have peaks")
+        };
+        for (l, index) in bs[bi].index.iter().enumerate() {
+            if let Some(i) = *index {
+                dest.sd_m[i * n..(i + 1) * n].copy_from_slice(&peaks[l * np..l * np + n]);
+            }
+        }
+    }
+    out
+}
+
+impl PairBackend for CpuBackend {
+    fn describe(&self) -> String {
+        format!(
+            "cpu pairs (f64, {} threads, {}, {} oscillators per block, angle loop at the steps where a peak can grow)",
+            rayon::current_num_threads(),
+            simd_level(),
+            LANES
+        )
+    }
+
+    fn compute_pairs(
+        &self,
+        pairs: &[PairInput],
+        grid: &OscillatorGrid,
+        opts: &ResponseOptions,
+        angles: Angles,
+    ) -> Result<Vec<Result<PairPeaks, ResponseError>>, ResponseError> {
+        check_request(opts, angles, "cpu pair")?;
+        if opts.peaks == PeakMode::Exact {
+            return Err(ResponseError::Unsupported(
+                "--peaks exact is not available for pairs yet: use --peaks peer or samples".into(),
+            ));
+        }
+        Ok(pair_batch(pairs, grid, opts, angles))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bench::broadband_record;
+    use crate::response::pairs::compare_peaks;
+    use crate::response::pairs::reference::PairReferenceBackend;
+
+    fn synthetic_pairs() -> Vec<PairInput> {
+        let mk = |id: &str, n: usize, dt: f64, s: u64| PairInput {
+            id: id.into(),
+            dt_s: dt,
+            h1_mps2: broadband_record(id, n, dt, s).accel_mps2,
+            h2_mps2: broadband_record(id, n, dt, s + 100).accel_mps2,
+        };
+        let a = mk("a", 2000, 0.005, 1);
+        // (a, a): polarized at 45°, RotD00 = 0, so the skip never applies (its worst case).
+        let same = PairInput {
+            id: "same".into(),
+            h2_mps2: a.h1_mps2.clone(),
+            ..a.clone()
+        };
+        vec![a, mk("b", 900, 0.02, 2), same]
+    }
+
+    /// Every angle of every oscillator equals the every-angle-every-step reference to 1e-12
+    /// of its largest peak over angles ([`compare_peaks`]; FMA rounds each state update and each rotation once instead of twice; the
+    /// recurrence is stable, so the differences stay ~1e-14), in samples and peer, with a
+    /// tail, rigid oscillators, padding lanes and an odd angle count (padding angles).
+    #[test]
+    fn fast_equals_reference_on_synthetic_pairs() {
+        let grid = OscillatorGrid::new(
+            vec![0.0, 0.01, 0.022, 0.05, 0.1, 0.3, 1.0, 2.5, 7.0, 20.0],
+            vec![0.0, 0.05, 0.3],
+        )
+        .unwrap();
+        let pairs = synthetic_pairs();
+        for peaks in [PeakMode::Samples, PeakMode::Peer] {
+            for angles in [Angles { n: 180 }, Angles { n: 37 }] {
+                let opts = ResponseOptions {
+                    tail_s: 1.0,
+                    peaks,
+                    ..Default::default()
+                };
+                let fast = CpuBackend
+                    .compute_pairs(&pairs, &grid, &opts, angles)
+                    .unwrap();
+                let slow = PairReferenceBackend
+                    .compute_pairs(&pairs, &grid, &opts, angles)
+                    .unwrap();
+                for ((p, f), s) in pairs.iter().zip(fast).zip(slow) {
+                    let label = format!("fast vs reference, {peaks}, {} angles", angles.n);
+                    let worst = compare_peaks(
+                        &label,
+                        &p.id,
+                        &grid,
+                        angles,
+                        &f.unwrap(),
+                        &s.unwrap(),
+                        1e-12,
+                    )
+                    .unwrap_or_else(|e| panic!("{e}"));
+                    eprintln!("{label}, pair {}: worst {worst:.2e}", p.id);
+                }
+            }
+        }
+    }
+
+    /// A pair that cannot be computed fails alone; the batch's others are computed.
+    #[test]
+    fn one_bad_pair_fails_alone() {
+        let grid = OscillatorGrid::new(vec![0.0, 0.5], vec![0.05]).unwrap();
+        let mut pairs = synthetic_pairs();
+        pairs[1].h2_mps2.pop();
+        let out = CpuBackend
+            .compute_pairs(
+                &pairs,
+                &grid,
+                &ResponseOptions::default(),
+                Angles::default(),
+            )
+            .unwrap();
+        assert!(out[0].is_ok() && out[2].is_ok());
+        let e = out[1].as_ref().unwrap_err().to_string();
+        assert!(e.contains("pair b: h1 has 900 samples and h2 899"), "{e}");
+    }
+}
