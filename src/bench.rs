@@ -8,6 +8,7 @@ use std::time::{Duration, Instant};
 use crate::grid::{NGA_WEST2_PERIODS_S, OscillatorGrid};
 use crate::record::{Format, Record, RecordMeta};
 use crate::response::gpu::{AdapterSummary, GpuBackend, Precision};
+use crate::response::pairs::PairInput;
 use crate::response::{self, Backend, ResponseError, ResponseOptions};
 
 /// The standard workload's size: 100 records × 8000 samples × 111 periods × 3 dampings.
@@ -57,6 +58,28 @@ impl Workload {
                     accel_mps2,
                     meta: RecordMeta::default(),
                 }
+            })
+            .collect()
+    }
+
+    /// The pair workload of `quakespec bench --pairs`: `records` pairs of `samples` at
+    /// `dt_s`, h1 the record of [`Workload::records`] and h2 the same sines at other phases
+    /// (so the motion is not polarized along one angle, and the shortcut of the pair
+    /// kernels does what it does on real pairs).
+    pub fn pairs(&self) -> Vec<PairInput> {
+        let h2 = Workload {
+            records: 2 * self.records,
+            ..*self
+        }
+        .records();
+        self.records()
+            .into_iter()
+            .zip(h2.into_iter().skip(self.records))
+            .map(|(h1, h2)| PairInput {
+                id: h1.id.clone(),
+                dt_s: self.dt_s,
+                h1_mps2: h1.accel_mps2,
+                h2_mps2: h2.accel_mps2,
             })
             .collect()
     }
@@ -129,6 +152,88 @@ pub fn wide_grid() -> OscillatorGrid {
     let mut periods = crate::grid::parse_periods("log:0.01:20:60").expect("static spec");
     periods.insert(0, 0.0);
     OscillatorGrid::new(periods, vec![0.005, 0.05, 0.3]).expect("static grid is valid")
+}
+
+/// The horizontal pairs bundled in data/records (paths relative to it, h1 then h2), for
+/// the pair backends' parity tests: PEER AT2 (NGA-West2 and older names), SMC and K-NET.
+pub const SAMPLE_PAIRS: &[(&str, &str, &str)] = &[
+    (
+        "RSN6_IMPVALL.I_I-ELC",
+        "peer_at2/RSN6_IMPVALL.I_I-ELC180-hor1.AT2",
+        "peer_at2/RSN6_IMPVALL.I_I-ELC270-hor2.AT2",
+    ),
+    (
+        "RSN753_LOMAP_CLS",
+        "peer_at2/RSN753_LOMAP_CLS000-hor1.AT2",
+        "peer_at2/RSN753_LOMAP_CLS090-hor2.AT2",
+    ),
+    (
+        "RSN1690_NORTH151_SYL",
+        "peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2",
+        "peer_at2/RSN1690_NORTH151_SYL360-hor2.AT2",
+    ),
+    (
+        "RSN8883_14383980",
+        "peer_at2/RSN8883_14383980_13849090.AT2",
+        "peer_at2/RSN8883_14383980_13849360.AT2",
+    ),
+    ("A-CAT", "smc/A-CAT090.AT2.smc", "smc/A-CAT180.AT2.smc"),
+    (
+        "AOM0031801241951",
+        "knet/AOM0031801241951.NS",
+        "knet/AOM0031801241951.EW",
+    ),
+    (
+        "AICH040010061330",
+        "knet/AICH040010061330.NS2",
+        "knet/AICH040010061330.EW2",
+    ),
+];
+
+/// Two records as a pair: both at one step, cut to their common length (what the pairing
+/// does for a run; for tests and benchmarks that build pairs themselves).
+pub fn pair_input(id: &str, h1: &Record, h2: &Record) -> Result<PairInput, ResponseError> {
+    if h1.dt_s != h2.dt_s {
+        return Err(ResponseError::Unsupported(format!(
+            "pair {id}: {} has dt = {} s and {} dt = {} s",
+            h1.id, h1.dt_s, h2.id, h2.dt_s
+        )));
+    }
+    let n = h1.npts().min(h2.npts());
+    Ok(PairInput {
+        id: id.to_string(),
+        dt_s: h1.dt_s,
+        h1_mps2: h1.accel_mps2[..n].to_vec(),
+        h2_mps2: h2.accel_mps2[..n].to_vec(),
+    })
+}
+
+/// Four broadband pairs of mixed time steps and lengths, as [`mixed_records`] (h1 those
+/// records, h2 independent noise of the same kind): one GPU batch holds spans of different
+/// lengths and per-pair coefficients.
+pub fn mixed_pairs() -> Vec<PairInput> {
+    mixed_records()
+        .iter()
+        .zip(10..)
+        .map(|(h1, seed)| {
+            let h2 = broadband_record(&format!("{}-h2", h1.id), h1.npts(), h1.dt_s, seed);
+            pair_input(&h1.id, h1, &h2).expect("one dt")
+        })
+        .collect()
+}
+
+/// Pair-oscillator-steps a batch of pairs costs: Σ over pairs of (npts − 1 + tail) ×
+/// oscillators. One pair-oscillator-step advances both components of one oscillator by a
+/// record step and reads the peaks at every angle; the pair throughput figures divide this.
+pub fn pair_oscillator_steps(pairs: &[PairInput], grid: &OscillatorGrid, tail_s: f64) -> u64 {
+    pairs
+        .iter()
+        .map(|p| {
+            let steps =
+                (p.npts().saturating_sub(1) + response::tail_samples(p.dt_s, tail_s)) as u64;
+            steps * grid.len() as u64
+        })
+        .sum()
 }
 
 /// One measured figure.

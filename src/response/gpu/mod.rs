@@ -5,6 +5,9 @@
 //! - [`layout`]: the structs that cross to the GPU and the packing of a batch into them
 //!   (all records of a batch in one samples buffer, a span table, an oscillator table).
 //! - [`mirror`]: the f32 kernel in plain Rust, for tests on machines with no adapter.
+//! - [`pairs_layout`], [`pairs_mirror`]: the same for the pair kernel (shaders/pairs.wgsl):
+//!   both horizontal components' oscillators of one (pair, period, damping) per invocation
+//!   and the peak of the rotated response at every angle ([`PairBackend`]).
 //!
 //! Per batch: the host computes every oscillator's coefficients in f64
 //! ([`coefficients::exact`](crate::response::coefficients::exact)), rounds them to the
@@ -25,6 +28,8 @@
 pub mod adapter;
 pub mod layout;
 pub mod mirror;
+pub mod pairs_layout;
+pub mod pairs_mirror;
 
 use std::borrow::Cow;
 use std::fmt;
@@ -34,8 +39,10 @@ use std::time::{Duration, Instant};
 pub use self::adapter::{ADAPTER_ENV, AdapterSummary, check_precision, probe_adapter};
 use self::adapter::{choose_adapter, new_instance};
 use self::layout::{BatchLimits, Packed, Params, Real};
+use self::pairs_layout::{PairPacked, PairParams, PairReal};
 use crate::grid::OscillatorGrid;
 use crate::record::Record;
+use crate::response::pairs::{Angles, PairBackend, PairInput, PairPeaks};
 use crate::response::{Backend, RecordPeaks, ResponseError, ResponseOptions, oscillator_steps};
 
 /// Invocations per workgroup. Defined here only: [`shader_source`] writes it into the
@@ -51,6 +58,9 @@ pub const DEFAULT_STEPS_PER_DISPATCH: u32 = 4096;
 
 /// The kernel's source, before specialization ([`shader_source`]).
 pub const SHADER_TEMPLATE: &str = include_str!("../../../shaders/oscillator.wgsl");
+
+/// The pair kernel's source, before specialization ([`pair_shader_source`]).
+pub const PAIR_SHADER_TEMPLATE: &str = include_str!("../../../shaders/pairs.wgsl");
 
 /// Floating-point precision of the kernel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -113,6 +123,25 @@ pub fn shader_source(precision: Precision) -> String {
         .replace("{{WORKGROUP_SIZE}}", &WORKGROUP_SIZE.to_string())
 }
 
+/// The pair kernel's WGSL for `precision`: the template with its element type, workgroup
+/// size and the angle shortcut's slack and floor ([`pairs_layout::SKIP_SLACK_F32`],
+/// [`pairs_layout::SKIP_FLOOR_M`]) written in.
+pub fn pair_shader_source(precision: Precision) -> String {
+    let (float, slack) = match precision {
+        Precision::F32 => (<f32 as Real>::WGSL, <f32 as PairReal>::skip_slack_wgsl()),
+        Precision::F64 => (<f64 as Real>::WGSL, <f64 as PairReal>::skip_slack_wgsl()),
+    };
+    PAIR_SHADER_TEMPLATE
+        .replace("{{FLOAT}}", float)
+        .replace("{{WORKGROUP_SIZE}}", &WORKGROUP_SIZE.to_string())
+        .replace("{{SKIP_SLACK}}", &slack)
+        // 2^-40, exact in both precisions; `{:?}` gives the digits that round-trip.
+        .replace(
+            "{{SKIP_FLOOR}}",
+            &format!("{:?}", pairs_layout::SKIP_FLOOR_M),
+        )
+}
+
 /// Faults reported outside error scopes, shared with wgpu's callbacks.
 #[derive(Debug, Default)]
 struct FaultLog {
@@ -130,6 +159,11 @@ pub struct GpuBackend {
     queue: wgpu::Queue,
     pipeline: wgpu::ComputePipeline,
     bind_layout: wgpu::BindGroupLayout,
+    pair_pipeline: wgpu::ComputePipeline,
+    pair_bind_layout: wgpu::BindGroupLayout,
+    /// Whether the pair kernel skips the angle loop where no peak can grow (always, but
+    /// for the tests that check the shortcut against every angle at every step).
+    pair_shortcut: bool,
     adapter: AdapterSummary,
     precision: Precision,
     limits: BatchLimits,
@@ -157,6 +191,19 @@ struct GpuBatch {
     bind_group: wgpu::BindGroup,
     n_osc: u32,
     max_steps: u32,
+    owners: Vec<(usize, usize)>,
+}
+
+/// One batch of pairs resident on the GPU.
+struct GpuPairBatch {
+    params: wgpu::Buffer,
+    states: wgpu::Buffer,
+    peaks: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    n_osc: u32,
+    max_steps: u32,
+    max_ns: u32,
     owners: Vec<(usize, usize)>,
 }
 
@@ -229,22 +276,38 @@ impl GpuBackend {
             max_workgroups_per_dim: alimits.max_compute_workgroups_per_dimension,
             workgroup_size: WORKGROUP_SIZE,
         };
-        let (pipeline, bind_layout) = with_error_scopes(&device, || {
-            Ok(build_pipeline(&device, precision))
-        })
-        .map_err(|e| GpuError::Pipeline {
-            adapter: summary.name.clone(),
-            precision,
-            message: match e {
-                ResponseError::Gpu(m) => m,
-                other => other.to_string(),
-            },
-        })?;
+        let (pipeline, bind_layout, pair_pipeline, pair_bind_layout) =
+            with_error_scopes(&device, || {
+                let (p, l) = build_pipeline(
+                    &device,
+                    "oscillator kernel",
+                    shader_source(precision),
+                    &OSCILLATOR_BINDINGS,
+                );
+                let (pp, pl) = build_pipeline(
+                    &device,
+                    "pair kernel",
+                    pair_shader_source(precision),
+                    &PAIR_BINDINGS,
+                );
+                Ok((p, l, pp, pl))
+            })
+            .map_err(|e| GpuError::Pipeline {
+                adapter: summary.name.clone(),
+                precision,
+                message: match e {
+                    ResponseError::Gpu(m) => m,
+                    other => other.to_string(),
+                },
+            })?;
         Ok(GpuBackend {
             device,
             queue,
             pipeline,
             bind_layout,
+            pair_pipeline,
+            pair_bind_layout,
+            pair_shortcut: true,
             adapter: summary,
             precision,
             limits,
@@ -272,6 +335,14 @@ impl GpuBackend {
                 .clamp(1, a.max_workgroups_per_dim),
             workgroup_size: WORKGROUP_SIZE,
         };
+        self
+    }
+
+    /// `false`: the pair kernel evaluates every angle at every (sub-)step instead of
+    /// skipping the steps where no angle's peak can grow. Only for testing that the
+    /// shortcut changes nothing; it makes pairs many times slower.
+    pub fn with_pair_shortcut(mut self, shortcut: bool) -> Self {
+        self.pair_shortcut = shortcut;
         self
     }
 
@@ -333,21 +404,9 @@ impl GpuBackend {
     }
 
     fn upload_batch<R: Real>(&self, p: &Packed<R>) -> GpuBatch {
-        // create_buffer + write_buffer rather than create_buffer_init: the latter maps at
-        // creation and panics if the device is gone; this way a lost device is an error.
-        let storage = |label: &str, bytes: &[u8]| {
-            let buf = self.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: bytes.len() as u64,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            self.queue.write_buffer(&buf, 0, bytes);
-            buf
-        };
-        let samples = storage("samples", bytemuck::cast_slice(&p.samples));
-        let spans = storage("spans", bytemuck::cast_slice(&p.spans));
-        let oscs = storage("oscs", bytemuck::cast_slice(&p.oscs));
+        let samples = self.storage_with("samples", bytemuck::cast_slice(&p.samples));
+        let spans = self.storage_with("spans", bytemuck::cast_slice(&p.spans));
+        let oscs = self.storage_with("oscs", bytemuck::cast_slice(&p.oscs));
         let state_bytes = (p.oscs.len() * std::mem::size_of::<R::State>()) as u64;
         let states = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("states"),
@@ -450,9 +509,21 @@ impl GpuBackend {
             });
         enc.copy_buffer_to_buffer(&b.states, 0, &b.readback, 0, None);
         self.queue.submit([enc.finish()]);
+        self.map_readback(&b.readback, |view| match self.precision {
+            Precision::F32 => scatter::<f32>(view, &b.owners, out),
+            Precision::F64 => scatter::<f64>(view, &b.owners, out),
+        })
+    }
+
+    /// Maps `readback` (after the copy into it was submitted), hands its bytes to `f` and
+    /// unmaps it; a fault or a map that does not complete is a [`ResponseError::Gpu`].
+    fn map_readback(
+        &self,
+        readback: &wgpu::Buffer,
+        f: impl FnOnce(&[u8]),
+    ) -> Result<(), ResponseError> {
         let (tx, rx) = mpsc::channel();
-        b.readback
-            .map_async(wgpu::MapMode::Read, .., move |r| drop(tx.send(r)));
+        readback.map_async(wgpu::MapMode::Read, .., move |r| drop(tx.send(r)));
         self.wait()?;
         self.check_faults()?;
         // The wait has run every callback of finished work; a map still pending now never
@@ -461,16 +532,12 @@ impl GpuBackend {
             .map_err(|_| ResponseError::Gpu("the results' readback did not complete".into()))?
             .map_err(|e| ResponseError::Gpu(format!("mapping the results: {e}")))?;
         {
-            let view = b
-                .readback
+            let view = readback
                 .get_mapped_range(..)
                 .map_err(|e| ResponseError::Gpu(format!("reading the results: {e}")))?;
-            match self.precision {
-                Precision::F32 => scatter::<f32>(&view, &b.owners, out),
-                Precision::F64 => scatter::<f64>(&view, &b.owners, out),
-            }
+            f(&view);
         }
-        b.readback.unmap();
+        readback.unmap();
         Ok(())
     }
 
@@ -575,51 +642,80 @@ fn with_error_scopes<T>(
     }
 }
 
+/// How the kernel sees one binding of group 0.
+#[derive(Debug, Clone, Copy)]
+enum Binding {
+    /// A uniform of this many bytes.
+    Uniform(u64),
+    Read,
+    ReadWrite,
+}
+
+/// shaders/oscillator.wgsl, @group(0) @binding(0..4).
+const OSCILLATOR_BINDINGS: [Binding; 5] = [
+    Binding::Uniform(std::mem::size_of::<Params>() as u64),
+    Binding::Read,
+    Binding::Read,
+    Binding::Read,
+    Binding::ReadWrite,
+];
+
+/// shaders/pairs.wgsl, @group(0) @binding(0..6): params, samples, spans, oscs, cos_sin,
+/// states, peaks.
+const PAIR_BINDINGS: [Binding; 7] = [
+    Binding::Uniform(std::mem::size_of::<PairParams>() as u64),
+    Binding::Read,
+    Binding::Read,
+    Binding::Read,
+    Binding::Read,
+    Binding::ReadWrite,
+    Binding::ReadWrite,
+];
+
 fn build_pipeline(
     device: &wgpu::Device,
-    precision: Precision,
+    label: &str,
+    source: String,
+    bindings: &[Binding],
 ) -> (wgpu::ComputePipeline, wgpu::BindGroupLayout) {
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("oscillator kernel"),
-        source: wgpu::ShaderSource::Wgsl(Cow::Owned(shader_source(precision))),
+        label: Some(label),
+        source: wgpu::ShaderSource::Wgsl(Cow::Owned(source)),
     });
-    let storage = |binding: u32, read_only: bool| wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    };
-    // Binding order: shaders/oscillator.wgsl, @group(0) @binding(0..4).
-    let bind_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("oscillator batch"),
-        entries: &[
-            wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::Buffer {
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = bindings
+        .iter()
+        .enumerate()
+        .map(|(i, b)| wgpu::BindGroupLayoutEntry {
+            binding: i as u32,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: match *b {
+                Binding::Uniform(size) => wgpu::BindingType::Buffer {
                     ty: wgpu::BufferBindingType::Uniform,
                     has_dynamic_offset: false,
-                    min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<Params>() as u64),
+                    min_binding_size: wgpu::BufferSize::new(size),
                 },
-                count: None,
+                Binding::Read | Binding::ReadWrite => wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Storage {
+                        read_only: matches!(b, Binding::Read),
+                    },
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
             },
-            storage(1, true),
-            storage(2, true),
-            storage(3, true),
-            storage(4, false),
-        ],
+            count: None,
+        })
+        .collect();
+    let bind_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &entries,
     });
     let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("oscillator kernel"),
+        label: Some(label),
         bind_group_layouts: &[Some(&bind_layout)],
         immediate_size: 0,
     });
     let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some("oscillator kernel"),
+        label: Some(label),
         layout: Some(&layout),
         module: &module,
         entry_point: Some("main"),
@@ -673,5 +769,215 @@ impl GpuBackend {
     }
 }
 
+impl GpuBackend {
+    /// Creates a storage buffer holding `bytes`. create_buffer + write_buffer rather than
+    /// create_buffer_init: the latter maps at creation and panics if the device is gone;
+    /// this way a lost device is an error.
+    fn storage_with(&self, label: &str, bytes: &[u8]) -> wgpu::Buffer {
+        let buf = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: bytes.len() as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        self.queue.write_buffer(&buf, 0, bytes);
+        buf
+    }
+
+    fn upload_pair_batch<R: PairReal>(
+        &self,
+        p: &PairPacked<R>,
+        cos_sin: &wgpu::Buffer,
+        n_angles: u32,
+    ) -> GpuPairBatch {
+        let samples = self.storage_with("pair samples", bytemuck::cast_slice(&p.samples));
+        let spans = self.storage_with("pair spans", bytemuck::cast_slice(&p.spans));
+        let oscs = self.storage_with("pair oscs", bytemuck::cast_slice(&p.oscs));
+        let zeroed = |label: &str, size: u64, extra: wgpu::BufferUsages| {
+            self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | extra,
+                mapped_at_creation: false,
+            })
+        };
+        let n = p.oscs.len() as u64;
+        let states = zeroed(
+            "pair states",
+            n * std::mem::size_of::<R::PairState>() as u64,
+            wgpu::BufferUsages::empty(),
+        );
+        let peak_bytes = n * n_angles as u64 * std::mem::size_of::<R>() as u64;
+        let peaks = zeroed("pair peaks", peak_bytes, wgpu::BufferUsages::COPY_SRC);
+        let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("pair readback"),
+            size: peak_bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let params = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("pair params"),
+            size: std::mem::size_of::<PairParams>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        // Binding order: shaders/pairs.wgsl, @group(0) @binding(0..6) (PAIR_BINDINGS).
+        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("pair batch"),
+            layout: &self.pair_bind_layout,
+            entries: &[&params, &samples, &spans, &oscs, cos_sin, &states, &peaks]
+                .iter()
+                .enumerate()
+                .map(|(i, b)| wgpu::BindGroupEntry {
+                    binding: i as u32,
+                    resource: b.as_entire_binding(),
+                })
+                .collect::<Vec<_>>(),
+        });
+        GpuPairBatch {
+            params,
+            states,
+            peaks,
+            readback,
+            bind_group,
+            n_osc: p.n_osc(),
+            max_steps: p.max_steps,
+            max_ns: p.max_ns,
+            owners: p.owners.clone(),
+        }
+    }
+
+    /// Submits one pair batch's chunks: clear the state and the peaks (from rest), then one
+    /// submission per chunk, as [`Self::submit_batch`] does for components.
+    fn submit_pair_batch(&self, b: &GpuPairBatch, n_angles: u32) {
+        let (x, y, row_len) = self.limits.dispatch_shape(b.n_osc);
+        let mut first = true;
+        for (step0, nsteps) in layout::chunks(
+            b.max_steps,
+            pairs_layout::chunk_len(b.n_osc, b.max_ns, self.steps_per_dispatch),
+        ) {
+            let params = PairParams {
+                step0,
+                nsteps,
+                n_osc: b.n_osc,
+                row_len,
+                n_angles,
+                shortcut: self.pair_shortcut as u32,
+                ..Default::default()
+            };
+            self.queue
+                .write_buffer(&b.params, 0, bytemuck::bytes_of(&params));
+            let mut enc = self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("pair chunk"),
+                });
+            if first {
+                enc.clear_buffer(&b.states, 0, None);
+                enc.clear_buffer(&b.peaks, 0, None);
+                first = false;
+            }
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("pairs"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&self.pair_pipeline);
+                pass.set_bind_group(0, &b.bind_group, &[]);
+                pass.dispatch_workgroups(x, y, 1);
+            }
+            self.queue.submit([enc.finish()]);
+        }
+    }
+
+    /// Copies a pair batch's peaks back and scatters them into `out`.
+    fn read_pair_batch<R: PairReal>(
+        &self,
+        b: &GpuPairBatch,
+        n_angles: usize,
+        out: &mut [Result<PairPeaks, ResponseError>],
+    ) -> Result<(), ResponseError> {
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("pair readback"),
+            });
+        enc.copy_buffer_to_buffer(&b.peaks, 0, &b.readback, 0, None);
+        self.queue.submit([enc.finish()]);
+        self.map_readback(&b.readback, |view| {
+            // Copy out rather than cast in place: a mapped range need not be aligned.
+            let peaks: Vec<R> = bytemuck::pod_collect_to_vec(view);
+            pairs_mirror::scatter(&peaks, &b.owners, n_angles, out);
+        })
+    }
+
+    fn run_pair_batches<R: PairReal>(
+        &self,
+        pairs: &[PairInput],
+        skip: &[bool],
+        grid: &OscillatorGrid,
+        opts: &ResponseOptions,
+        angles: Angles,
+        out: &mut [Result<PairPeaks, ResponseError>],
+    ) -> Result<(), ResponseError> {
+        let plan = pairs_layout::plan::<R>(
+            pairs,
+            skip,
+            grid,
+            opts.tail_s,
+            opts.peaks,
+            angles,
+            &self.limits,
+        )?;
+        if plan.is_empty() {
+            return Ok(());
+        }
+        let cos_sin = self.checked(|| {
+            Ok(self.storage_with(
+                "cos_sin",
+                bytemuck::cast_slice(&pairs_layout::cos_sin_table::<R>(angles)),
+            ))
+        })?;
+        // One GPU batch resident at a time: upload, dispatch, read back, drop.
+        for packed in plan {
+            self.checked(|| {
+                let b = self.upload_pair_batch(&packed, &cos_sin, angles.n);
+                self.submit_pair_batch(&b, angles.n);
+                self.read_pair_batch::<R>(&b, angles.n as usize, out)
+            })?;
+        }
+        Ok(())
+    }
+}
+
+impl PairBackend for GpuBackend {
+    fn describe(&self) -> String {
+        Backend::describe(self)
+    }
+
+    /// Refuses `--peaks exact` and methods other than exact ([`ResponseError::Unsupported`],
+    /// saying to use the CPU); a pair that fails its checks gets its own error.
+    fn compute_pairs(
+        &self,
+        pairs: &[PairInput],
+        grid: &OscillatorGrid,
+        opts: &ResponseOptions,
+        angles: Angles,
+    ) -> Result<Vec<Result<PairPeaks, ResponseError>>, ResponseError> {
+        let (mut out, skip) = pairs_mirror::host_part(pairs, grid, opts, angles)?;
+        match self.precision {
+            Precision::F32 => {
+                self.run_pair_batches::<f32>(pairs, &skip, grid, opts, angles, &mut out)?
+            }
+            Precision::F64 => {
+                self.run_pair_batches::<f64>(pairs, &skip, grid, opts, angles, &mut out)?
+            }
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod pairs_tests;
 #[cfg(test)]
 mod tests;

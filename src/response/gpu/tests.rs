@@ -10,7 +10,7 @@ use crate::record::{FileOutcome, ReadOptions};
 use crate::response::compare;
 use crate::response::reference::ReferenceBackend;
 
-fn default_limits() -> BatchLimits {
+pub(super) fn default_limits() -> BatchLimits {
     BatchLimits {
         max_binding_bytes: 128 << 20,
         max_workgroups_per_dim: 65535,
@@ -21,13 +21,21 @@ fn default_limits() -> BatchLimits {
 // ---- No adapter needed ---------------------------------------------------------------
 
 fn parse_and_validate(precision: Precision) -> (naga::Module, naga::valid::ModuleInfo) {
-    let src = shader_source(precision);
+    validate_source(&shader_source(precision), precision)
+}
+
+/// Parses and validates a specialized kernel (`src`) of `precision` under naga, f64 with
+/// the FLOAT64 capability only.
+pub(super) fn validate_source(
+    src: &str,
+    precision: Precision,
+) -> (naga::Module, naga::valid::ModuleInfo) {
     assert!(
         !src.contains("{{"),
         "unfilled placeholder in the {precision} kernel"
     );
-    let module = naga::front::wgsl::parse_str(&src)
-        .unwrap_or_else(|e| panic!("{precision} kernel: {}", e.emit_to_string(&src)));
+    let module = naga::front::wgsl::parse_str(src)
+        .unwrap_or_else(|e| panic!("{precision} kernel: {}", e.emit_to_string(src)));
     let caps = match precision {
         Precision::F32 => naga::valid::Capabilities::empty(),
         Precision::F64 => naga::valid::Capabilities::FLOAT64,
@@ -64,7 +72,7 @@ fn both_kernels_pass_naga_validation() {
 }
 
 /// Size and member offsets of a WGSL struct, as naga lays it out for storage buffers.
-fn wgsl_struct(module: &naga::Module, name: &str) -> (u32, Vec<(String, u32)>) {
+pub(super) fn wgsl_struct(module: &naga::Module, name: &str) -> (u32, Vec<(String, u32)>) {
     let mut layouter = naga::proc::Layouter::default();
     layouter.update(module.to_ctx()).unwrap();
     let (h, ty) = module
