@@ -61,8 +61,8 @@ fn sample_records_form_their_eight_pairs() {
     ] {
         assert!(ids.contains(&want), "pair {want} in {ids:?}");
     }
-    // h1 is the component of smaller azimuth (090 before 180, 13849090 is 360° — h2 —
-    // per its header; see tests/pairs.rs for each format's rule).
+    // h1 is the component of smaller azimuth: 090 before 180 (tests/pairs.rs checks each
+    // format's rule).
     let cat = pairs.iter().find(|p| p.0 == "A-CAT").unwrap();
     assert!(cat.1.starts_with("A-CAT090") && cat.2.starts_with("A-CAT180"), "{cat:?}");
     // records.csv names the pair of each of the 16 paired records, and no other.
