@@ -40,10 +40,9 @@ fn sample_records_form_their_eight_pairs() {
         .arg(common::data("records"))
         .assert()
         .success()
-        .stderr(
-            predicate::str::contains("22 records done, 0 failed")
-                .and(predicate::str::contains("; 8 pairs (0 failed, 6 records unpaired)")),
-        );
+        .stderr(predicate::str::contains("22 records done, 0 failed").and(
+            predicate::str::contains("; 8 pairs (0 failed, 6 records unpaired)"),
+        ));
     let rotd = table(&out.path().join("rotd.csv"));
     assert_eq!(rotd.len(), 8 * 111, "a row per pair and period");
     let mut pairs: Vec<(String, String, String)> = table(&out.path().join("pairs.csv"))
@@ -64,7 +63,10 @@ fn sample_records_form_their_eight_pairs() {
     // h1 is the component of smaller azimuth: 090 before 180 (tests/pairs.rs checks each
     // format's rule).
     let cat = pairs.iter().find(|p| p.0 == "A-CAT").unwrap();
-    assert!(cat.1.starts_with("A-CAT090") && cat.2.starts_with("A-CAT180"), "{cat:?}");
+    assert!(
+        cat.1.starts_with("A-CAT090") && cat.2.starts_with("A-CAT180"),
+        "{cat:?}"
+    );
     // records.csv names the pair of each of the 16 paired records, and no other.
     let records = table(&out.path().join("records.csv"));
     let paired: Vec<_> = records.iter().filter(|r| !r["pair"].is_empty()).collect();
@@ -174,7 +176,15 @@ fn a_pairs_file_replaces_auto_and_none_pairs_nothing() {
     assert_eq!(pairs[0]["h1"], "RSN6_IMPVALL.I_I-ELC180-hor1");
 
     quakespec()
-        .args(["compute", "--backend", "cpu", "--plots", "none", "--pairs", "none"])
+        .args([
+            "compute",
+            "--backend",
+            "cpu",
+            "--plots",
+            "none",
+            "--pairs",
+            "none",
+        ])
         .arg("--out")
         .arg(&out)
         .arg(&dir)
@@ -192,6 +202,8 @@ fn an_odd_angle_count_is_refused_before_any_work() {
         .arg(common::data("records/smc"))
         .assert()
         .code(2)
-        .stderr(predicate::str::contains("--angles 179: give an even number"));
+        .stderr(predicate::str::contains(
+            "--angles 179: give an even number",
+        ));
     assert!(!out.path().join("spectra.csv").exists());
 }

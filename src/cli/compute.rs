@@ -7,13 +7,13 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use quakespec::grid::{self, OscillatorGrid};
+use quakespec::pairs::PairSpec;
 use quakespec::plot::{Axes, PlotFormat, PlotOptions};
 use quakespec::record::{Format, ReadOptions};
 use quakespec::response::gpu::Precision;
+use quakespec::response::pairs::Angles;
 use quakespec::response::pipeline::BatchBounds;
 use quakespec::response::{AutoBackend, BackendChoice, Method, ResponseOptions, Substeps};
-use quakespec::pairs::PairSpec;
-use quakespec::response::pairs::Angles;
 use quakespec::run::interrupt::{self, Interrupt};
 use quakespec::run::pairs::PairsConfig;
 use quakespec::run::shard::Shard;

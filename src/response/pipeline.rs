@@ -16,6 +16,7 @@ use std::thread::JoinHandle;
 
 use rayon::prelude::*;
 
+use super::pairs::{Angles, PairBackend, PairInput, PairPeaks};
 use super::{Backend, RecordPeaks, ResponseError, ResponseOptions};
 use crate::grid::OscillatorGrid;
 use crate::record::Record;
@@ -225,6 +226,33 @@ pub fn compute_isolated(
             .map(|r| {
                 catch(|| backend.compute_one(r, grid, opts))
                     .unwrap_or_else(|p| Err(ResponseError::Internal(p.to_string())))
+            })
+            .collect()),
+        Err(p) => Ok(vec![Err(ResponseError::Internal(p.to_string()))]),
+    }
+}
+
+/// [`compute_isolated`] for horizontal pairs: a panic retries the batch pair by pair, so it
+/// fails only the pair that causes it.
+pub fn compute_pairs_isolated(
+    backend: &dyn PairBackend,
+    pairs: &[PairInput],
+    grid: &OscillatorGrid,
+    opts: &ResponseOptions,
+    angles: Angles,
+) -> Result<Vec<Result<PairPeaks, ResponseError>>, ResponseError> {
+    match catch(|| backend.compute_pairs(pairs, grid, opts, angles)) {
+        Ok(r) => r,
+        Err(_) if pairs.len() > 1 => Ok(pairs
+            .iter()
+            .map(|p| {
+                catch(|| backend.compute_pairs(std::slice::from_ref(p), grid, opts, angles))
+                    .unwrap_or_else(|e| Err(ResponseError::Internal(e.to_string())))
+                    .and_then(|mut v| {
+                        v.pop().unwrap_or_else(|| {
+                            Err(ResponseError::Internal("backend returned no result".into()))
+                        })
+                    })
             })
             .collect()),
         Err(p) => Ok(vec![Err(ResponseError::Internal(p.to_string()))]),

@@ -288,7 +288,13 @@ pub fn execute(
 
     // A pairing run deals out groups of inputs, so partner files share a shard.
     let deal: Vec<usize> = if cfg.pairs.enabled() {
-        shard::groups(&expanded.files.iter().map(|f| f.path.as_path()).collect::<Vec<_>>())
+        shard::groups(
+            &expanded
+                .files
+                .iter()
+                .map(|f| f.path.as_path())
+                .collect::<Vec<_>>(),
+        )
     } else {
         (0..expanded.files.len()).collect()
     };
@@ -829,7 +835,12 @@ fn unpaired_note(r: &PairsReport) -> String {
     const SHOWN: usize = 10;
     let mut s = format!("{} records not paired:", r.unpaired.len());
     for u in r.unpaired.iter().take(SHOWN) {
-        s.push_str(&format!("\n  {} ({}): {}", u.record_id, u.source.display(), u.reason));
+        s.push_str(&format!(
+            "\n  {} ({}): {}",
+            u.record_id,
+            u.source.display(),
+            u.reason
+        ));
     }
     if r.unpaired.len() > SHOWN {
         s.push_str(&format!("\n  and {} more", r.unpaired.len() - SHOWN));

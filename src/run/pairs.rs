@@ -18,8 +18,9 @@ use crate::output::{OutputError, RecordsCsvWriter, RunLayout};
 use crate::pairs::{PairError, PairSpec, Pairer, ReadyPair, Unpaired};
 use crate::plot::PlotOptions;
 use crate::plot::pairs::{PairLabel, pair_plots};
-use crate::record::Record;
+use crate::record::{Orientation, Record};
 use crate::response::pairs::{Angles, PairBackend, PairPeaks};
+use crate::response::pipeline::compute_pairs_isolated;
 use crate::response::{ResponseError, ResponseOptions};
 use crate::spectra::SpectrumPoint;
 use crate::spectra::rotd::{self, PairMeasures};
@@ -78,6 +79,9 @@ pub(super) struct PairStage {
     pairer: Pairer,
     rotd: RotdCsvWriter,
     pairs: PairsCsvWriter,
+    /// Whether the pairs come from a pairs file (which can name records of unknown
+    /// orientation).
+    named_pairs: bool,
     /// Component spectra of records waiting for their partner (for the pair plots).
     points: HashMap<String, Vec<SpectrumPoint>>,
     /// This batch's pairs in completion order.
@@ -94,10 +98,15 @@ pub(super) struct PairFailure {
 }
 
 impl PairStage {
-    pub fn create(cfg: &PairsConfig, layout: &RunLayout, unit: LengthUnit) -> Result<Self, RunError> {
+    pub fn create(
+        cfg: &PairsConfig,
+        layout: &RunLayout,
+        unit: LengthUnit,
+    ) -> Result<Self, RunError> {
         let pairer = Pairer::new(&cfg.spec).map_err(RunError::Pairs)?;
         Ok(PairStage {
             pairer,
+            named_pairs: matches!(cfg.spec, PairSpec::File(_)),
             rotd: RotdCsvWriter::create(&layout.rotd_csv(), unit)?,
             pairs: PairsCsvWriter::create(&layout.pairs_csv(), unit)?,
             points: HashMap::new(),
@@ -116,24 +125,23 @@ impl PairStage {
         points: Option<&[SpectrumPoint]>,
     ) -> Vec<PairFailure> {
         let mut failures = Vec::new();
-        let ready = self.pairer.push(r);
-        if ready.is_empty()
-            && let Some(p) = points
+        // Kept while the record may still find its partner: `auto` pairs horizontals only;
+        // a pairs file can name a record of unknown orientation too.
+        let may_pair = match r.meta.orientation {
+            Orientation::Horizontal { .. } => true,
+            Orientation::Unknown => self.named_pairs,
+            Orientation::Vertical => false,
+        };
+        if let Some(p) = points
+            && may_pair
         {
-            // Kept only while the record may still find its partner.
             self.points.insert(r.id.clone(), p.to_vec());
         }
-        for res in ready {
+        for res in self.pairer.push(r) {
             match res {
                 Ok(pair) => self.slots.push(PairSlot::Computed { pair, input }),
                 Err(e) => failures.push(failure(&e, r)),
             }
-        }
-        if let Some(p) = points
-            && !self.points.contains_key(&r.id)
-            && self.slots.iter().any(|s| matches!(s, PairSlot::Computed { pair, .. } if pair.h1.id == r.id || pair.h2.id == r.id))
-        {
-            self.points.insert(r.id.clone(), p.to_vec());
         }
         failures
     }
@@ -169,7 +177,7 @@ impl PairStage {
         let peaks: Vec<Result<PairPeaks, ResponseError>> = if inputs.is_empty() {
             Vec::new()
         } else {
-            match backend.compute_pairs(&inputs, grid, response, cfg.angles) {
+            match compute_pairs_isolated(backend, &inputs, grid, response, cfg.angles) {
                 Ok(r) => r,
                 Err(e) => inputs.iter().map(|_| Err(e.clone())).collect(),
             }
@@ -263,6 +271,7 @@ impl PairStage {
 
     /// Commit rotd.csv and pairs.csv; the records never paired go into the report.
     pub fn finish(mut self) -> Result<(Vec<WrittenPair>, PairsReport), OutputError> {
+        self.points.clear();
         self.rotd.finish()?;
         self.pairs.finish()?;
         self.report.unpaired = self.pairer.finish();
@@ -322,4 +331,3 @@ pub(super) fn open_carried(layout: &RunLayout) -> Result<(RecordRows, RecordRows
         RecordRows::open(&layout.pairs_csv())?,
     ))
 }
-
