@@ -26,12 +26,15 @@ use std::collections::HashMap;
 use std::str::FromStr;
 
 use crate::design::{DesignError, DesignSpectrum};
+use crate::output::rotd_csv::RotdTable;
 use crate::spectra::{SpectraRow, SpectraTable};
+use crate::stats::PairMeasure;
 use crate::units::G_MPS2;
 
 /// ASCE 7-16 §16.2.3.2: the suite mean may not fall below this fraction of the target.
 pub const ASCE7_16_SUITE_FRACTION: f64 = 0.9;
-/// ASCE 7-16 §16.2.2: the number of ground motions a suite needs at least.
+/// ASCE 7-16 §16.2.2: the number of ground motions (for 3-D analysis, pairs of horizontal
+/// components) a suite needs at least.
 pub const ASCE7_16_MIN_RECORDS: usize = 11;
 
 /// Relative slack on the range ends, so 0.2·T1 computed in floating point still includes
@@ -311,6 +314,35 @@ pub fn scale(
         records,
         suite,
     })
+}
+
+/// Scale horizontal pairs (a rotd.csv) to `target`: [`scale`] on the pairs' `measure`
+/// spectra, a "record" per pair, so a factor is a pair's and multiplies both its
+/// components (every measure of a pair is linear in the pair's accelerations, so it scales
+/// each by the same f).
+///
+/// - `Asce7`: ASCE/SEI 7-16 §16.2.3.2 on pairs: one factor for the suite, the suite
+///   mean of the maximum-direction spectra (RotD100) at ≥ 90 % of the target over the
+///   range. The clause names RotD100, so another `measure` is refused.
+/// - `Lsq`: a factor per pair, log least squares on its `measure` (RotD100 for the
+///   clause; RotD50 where the target is a ground-motion model's median).
+pub fn scale_pairs(
+    pairs: &RotdTable,
+    measure: PairMeasure,
+    target: &DesignSpectrum,
+    range: PeriodRange,
+    method: ScaleMethod,
+    damping: Option<f64>,
+) -> Result<Scaling, ScaleError> {
+    if method == ScaleMethod::Asce7 && measure != PairMeasure::RotD100 {
+        return Err(ScaleError::Parameter(format!(
+            "--method asce7 on pairs bounds the suite mean of the maximum-direction spectra (ASCE/SEI 7-16 §16.2.3.2): give --measure rotd100 (the default), not {measure}; --method lsq fits any measure"
+        )));
+    }
+    if pairs.rows.is_empty() {
+        return Err(ScaleError::Data("the rotd.csv file has no rows".into()));
+    }
+    scale(&pairs.spectra_of(measure), target, range, method, damping)
 }
 
 /// ASCE 7-16 §16.2.3.2: the smallest common factor with suite mean ≥ 90 % of the target

@@ -132,6 +132,127 @@ impl Measure {
     }
 }
 
+/// An orientation-independent measure of a horizontal pair, as `rotd.csv` gives it
+/// (`--measure`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PairMeasure {
+    /// The minimum over rotation angles (Boore 2010).
+    RotD00,
+    /// The median over rotation angles (Boore 2010): what NGA-West2 and its GMPEs use.
+    RotD50,
+    /// The maximum over rotation angles: ASCE/SEI 7-16's maximum-direction spectrum.
+    RotD100,
+    /// GMRotI50 (Boore, Watson-Lamprey & Abrahamson 2006).
+    GmRotI50,
+    /// The geometric mean of the as-recorded components.
+    Gm,
+}
+
+impl PairMeasure {
+    pub const ALL: [PairMeasure; 5] = [
+        PairMeasure::RotD00,
+        PairMeasure::RotD50,
+        PairMeasure::RotD100,
+        PairMeasure::GmRotI50,
+        PairMeasure::Gm,
+    ];
+
+    /// The name in `--measure` and in rotd.csv's columns: `rotd50`, `gmroti50`, `gm`.
+    pub fn name(self) -> &'static str {
+        match self {
+            PairMeasure::RotD00 => "rotd00",
+            PairMeasure::RotD50 => "rotd50",
+            PairMeasure::RotD100 => "rotd100",
+            PairMeasure::GmRotI50 => "gmroti50",
+            PairMeasure::Gm => "gm",
+        }
+    }
+
+    /// As engineers write it: RotD50, GMRotI50.
+    pub fn label(self) -> &'static str {
+        match self {
+            PairMeasure::RotD00 => "RotD00",
+            PairMeasure::RotD50 => "RotD50",
+            PairMeasure::RotD100 => "RotD100",
+            PairMeasure::GmRotI50 => "GMRotI50",
+            PairMeasure::Gm => "GM",
+        }
+    }
+
+    /// Whether rotd.csv has an SD column of its own for this measure.
+    pub fn has_sd_column(self) -> bool {
+        matches!(self, PairMeasure::RotD50 | PairMeasure::RotD100)
+    }
+}
+
+impl std::fmt::Display for PairMeasure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for PairMeasure {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let s = s.trim().to_ascii_lowercase();
+        PairMeasure::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| {
+                format!(
+                    "unknown pair measure '{s}': rotd.csv offers rotd00, rotd50, rotd100, gmroti50 and gm"
+                )
+            })
+    }
+}
+
+/// What a suite summarizes: records' own spectra (spectra.csv), or one measure of
+/// horizontal pairs (rotd.csv), each pair counted once.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SuiteOf {
+    #[default]
+    Records,
+    Pairs(PairMeasure),
+}
+
+impl SuiteOf {
+    /// What one member of the suite is called: "record", "pair".
+    pub fn member(self) -> &'static str {
+        match self {
+            SuiteOf::Records => "record",
+            SuiteOf::Pairs(_) => "pair",
+        }
+    }
+
+    /// What the members of the suite are called: "records", "pairs".
+    pub fn members(self) -> &'static str {
+        match self {
+            SuiteOf::Records => "records",
+            SuiteOf::Pairs(_) => "pairs",
+        }
+    }
+
+    /// The `suite.csv` `measure` of `m`: the column of the file summarized (`psa_g`,
+    /// `sd_cm`; for pairs `rotd50_psa_g`, `rotd50_sd_cm`).
+    pub fn column(self, m: Measure, unit: LengthUnit) -> String {
+        match self {
+            SuiteOf::Records => m.column(unit),
+            SuiteOf::Pairs(p) => format!("{}_{}", p.name(), m.column(unit)),
+        }
+    }
+
+    /// The measures a suite of this kind has rows for: every spectra.csv column for
+    /// records; for pairs, PSA and, where rotd.csv has it, SD (SA and PSV are not in
+    /// rotd.csv).
+    pub fn measures(self) -> &'static [Measure] {
+        match self {
+            SuiteOf::Records => &Measure::ALL,
+            SuiteOf::Pairs(p) if p.has_sd_column() => &[Measure::Sd, Measure::Psa],
+            SuiteOf::Pairs(_) => &[Measure::Psa],
+        }
+    }
+}
+
 /// One row of `suite.csv`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SuiteRow {
@@ -145,6 +266,8 @@ pub struct SuiteRow {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SuiteStats {
     pub length_unit: LengthUnit,
+    /// Records or a measure of pairs (names the `measure` column).
+    pub of: SuiteOf,
     /// Damping in order of first appearance, then period ascending, then measure.
     pub rows: Vec<SuiteRow>,
 }
@@ -469,6 +592,7 @@ impl SuiteAccumulator {
         }
         Ok(SuiteStats {
             length_unit: unit,
+            of: SuiteOf::Records,
             rows,
         })
     }
@@ -533,6 +657,17 @@ pub fn suite_statistics(table: &SpectraTable) -> Result<SuiteStats, SuiteError> 
     stats
         .rows
         .sort_by_key(|r| dampings.iter().position(|&d| d == r.damping));
+    Ok(stats)
+}
+
+/// [`suite_statistics`] of a table holding `of`'s spectra: for pairs, a table of one
+/// measure, a "record" per pair (`output::rotd_csv::RotdTable::spectra_of`), summarized
+/// the same way, with the rows of the measures rotd.csv has ([`SuiteOf::measures`]).
+pub fn suite_statistics_of(table: &SpectraTable, of: SuiteOf) -> Result<SuiteStats, SuiteError> {
+    let mut stats = suite_statistics(table)?;
+    let keep = of.measures();
+    stats.rows.retain(|r| keep.contains(&r.measure));
+    stats.of = of;
     Ok(stats)
 }
 

@@ -4,6 +4,7 @@
 mod bench;
 mod compute;
 mod design;
+mod input;
 mod merge;
 mod plot;
 mod scale;
@@ -32,13 +33,13 @@ pub enum Command {
     Merge(merge::MergeArgs),
     /// Measure oscillator-steps per second on a fixed synthetic workload.
     Bench(bench::BenchArgs),
-    /// Plot spectra from an existing spectra.csv without recomputing.
+    /// Plot spectra from an existing spectra.csv or rotd.csv without recomputing.
     Plot(plot::PlotArgs),
-    /// Suite statistics of an existing spectra.csv.
+    /// Suite statistics of an existing spectra.csv or rotd.csv.
     Suite(suite::SuiteArgs),
     /// Write a code design spectrum (ASCE 7, Eurocode 8, Newmark-Hall) or a user target.
     Design(design::DesignArgs),
-    /// Scale records to a target spectrum.
+    /// Scale records (spectra.csv) or horizontal pairs (rotd.csv) to a target spectrum.
     Scale(scale::ScaleArgs),
 }
 

@@ -1,13 +1,14 @@
-//! `quakespec plot`: overlay records of an existing spectra.csv on one chart without
-//! recomputing anything.
+//! `quakespec plot`: overlay records of an existing spectra.csv, or pairs of a rotd.csv
+//! (one measure, `--measure`), on one chart without recomputing anything.
 
 use std::collections::HashMap;
 use std::path::PathBuf;
 
 use anyhow::Context;
-use quakespec::output::{PngFile, RunLayout, SvgFile, WholeFile, spectra_csv};
+use quakespec::output::{PngFile, RunLayout, SvgFile, WholeFile};
 use quakespec::plot::{self, Axes, PlotKind};
 use quakespec::spectra::SpectrumPoint;
+use quakespec::stats::{PairMeasure, SuiteOf};
 
 use super::Outcome;
 
@@ -20,9 +21,9 @@ pub enum ImageFormat {
 
 #[derive(Debug, clap::Args)]
 pub struct PlotArgs {
-    /// A spectra.csv written by `quakespec compute` (any --length-unit).
+    /// A spectra.csv or a rotd.csv written by `quakespec compute` (any --length-unit).
     pub spectra_csv: PathBuf,
-    /// Records to draw (default: every record in the file). Give it once per id, or a
+    /// Records (or, in a rotd.csv, pairs) to draw (default: every one in the file). Give it once per id, or a
     /// comma list of ids; a value that is itself an id of the file (one with a comma in
     /// it) names that record whole.
     #[arg(long)]
@@ -39,6 +40,10 @@ pub struct PlotArgs {
     /// Image format.
     #[arg(long, value_enum, default_value = "svg")]
     pub format: ImageFormat,
+    /// What of a rotd.csv to draw: rotd00, rotd50 (the default), rotd100, gmroti50, gm
+    /// (a spectra.csv offers psa, its records' own spectra).
+    #[arg(long)]
+    pub measure: Option<String>,
 }
 
 /// The ids `--records` names, in the order given, each once. A value that is an id of
@@ -68,7 +73,13 @@ pub fn selected_ids(values: &[String], available: &[&str]) -> (Vec<String>, Vec<
 }
 
 pub fn run(args: PlotArgs) -> anyhow::Result<Outcome> {
-    let table = spectra_csv::read(&args.spectra_csv)?;
+    let input = super::input::read(
+        &args.spectra_csv,
+        args.measure.as_deref(),
+        PairMeasure::RotD50,
+    )?;
+    let table = input.table;
+    let members = input.of.members();
     let by_record: HashMap<&str, Vec<SpectrumPoint>> =
         table.points_by_record().into_iter().collect();
     let available = table.record_ids();
@@ -81,8 +92,9 @@ pub fn run(args: PlotArgs) -> anyhow::Result<Outcome> {
                 v.map(|s| format!("'{s}'")).collect::<Vec<_>>().join(", ")
             };
             anyhow::bail!(
-                "{}: no record {} (records in the file: {}{})",
+                "{}: no {} {} ({members} in the file: {}{})",
                 args.spectra_csv.display(),
+                input.of.member(),
                 list(&mut missing.iter().map(String::as_str)),
                 list(&mut available.iter().take(10).copied()),
                 if available.len() > 10 { ", ..." } else { "" }
@@ -91,7 +103,10 @@ pub fn run(args: PlotArgs) -> anyhow::Result<Outcome> {
         ids
     };
     if ids.is_empty() {
-        anyhow::bail!("{}: the file holds no records", args.spectra_csv.display());
+        anyhow::bail!(
+            "{}: the file holds no {members}",
+            args.spectra_csv.display()
+        );
     }
 
     let records: Vec<(&str, &[SpectrumPoint])> = ids
@@ -105,7 +120,11 @@ pub fn run(args: PlotArgs) -> anyhow::Result<Outcome> {
         .unwrap_or_else(|| args.spectra_csv.display().to_string());
     let title = match ids.as_slice() {
         [one] => one.clone(),
-        many => format!("{} records from {file_name}", many.len()),
+        many => format!("{} {members} from {file_name}", many.len()),
+    };
+    let title = match input.of {
+        SuiteOf::Records => title,
+        SuiteOf::Pairs(m) => format!("{title}, {}", m.label()),
     };
     let chart = plot::overlay_chart(&title, &records, args.kind, args.axes, table.length_unit);
 
@@ -129,9 +148,10 @@ pub fn run(args: PlotArgs) -> anyhow::Result<Outcome> {
     }
     .with_context(|| format!("writing {}", out.display()))?;
     println!(
-        "{}: {} record(s), {} curve(s)",
+        "{}: {} {}(s), {} curve(s)",
         out.display(),
         ids.len(),
+        input.of.member(),
         chart.polylines.len()
     );
     Ok(Outcome::AllGood)

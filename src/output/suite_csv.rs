@@ -37,7 +37,7 @@ impl WholeFile for SuiteCsv<'_> {
             Row {
                 damping: Num(r.damping),
                 period_s: Num(r.period_s),
-                measure: r.measure.column(self.0.length_unit),
+                measure: self.0.of.column(r.measure, self.0.length_unit),
                 count: q.count,
                 mean: Num(q.mean),
                 geomean: q.geomean.map(Num),
@@ -56,7 +56,7 @@ impl WholeFile for SuiteCsv<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::stats::{Measure, SuiteRow, Summary};
+    use crate::stats::{Measure, PairMeasure, SuiteOf, SuiteRow, Summary};
     use crate::units::LengthUnit;
 
     #[test]
@@ -72,8 +72,9 @@ mod tests {
             p84: 0.9,
             max: 1.0,
         };
-        let stats = SuiteStats {
+        let mut stats = SuiteStats {
             length_unit: LengthUnit::Cm,
+            of: SuiteOf::Records,
             rows: vec![
                 SuiteRow {
                     damping: 0.05,
@@ -101,5 +102,16 @@ mod tests {
              0.05,0,sd_cm,3,0.5,,,0,0.1,0.5,0.9,1\n\
              0.05,1.5,psa_g,3,0.5,0.25,0.125,0,0.1,0.5,0.9,1\n"
         );
+        // A suite of pairs names the rotd.csv column summarized.
+        stats.of = SuiteOf::Pairs(PairMeasure::RotD100);
+        let mut buf = Vec::new();
+        SuiteCsv(&stats).render(&mut buf).unwrap();
+        let text = String::from_utf8(buf).unwrap();
+        let measures: Vec<&str> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(2).unwrap())
+            .collect();
+        assert_eq!(measures, ["rotd100_sd_cm", "rotd100_psa_g"]);
     }
 }

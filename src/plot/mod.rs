@@ -6,9 +6,11 @@
 //! - [`record_plots`]: what `quakespec compute` draws per record.
 //! - [`overlay_chart`]: what `quakespec plot` draws from a spectra.csv.
 //! - [`studies`]: the suite, scaled-suite and design-spectrum plots.
+//! - [`pairs::pair_plots`]: what `quakespec compute` draws per horizontal pair.
 //! - [`tripartite::tripartite_svg`]: four-way paper for arbitrary curves (design spectra).
 
 pub mod chart;
+pub mod pairs;
 pub mod png;
 pub mod psa;
 pub mod studies;

@@ -12,7 +12,7 @@ use super::tripartite::tripartite_svg;
 use crate::design::DesignSpectrum;
 use crate::scale::{ASCE7_16_SUITE_FRACTION, ScaleMethod, Scaling};
 use crate::spectra::{SpectraTable, SpectrumPoint};
-use crate::stats::{Measure, SuiteStats};
+use crate::stats::{Measure, SuiteOf, SuiteStats};
 use crate::units::{G_MPS2, LengthUnit};
 
 const WIDTH_PX: f64 = 800.0;
@@ -212,11 +212,17 @@ fn suite_chart(curves: &SuiteCurves, stats: &SuiteStats, extras: Extras<'_>) -> 
         )
         .filter(|&y| y > 0.0 && y.is_finite());
     let (a_lo, a_hi) = min_max(ys).unwrap_or((0.01, 1.0));
+    // A suite of pairs says which of their measures it draws.
+    let members = stats.of.members();
+    let psa_label = match stats.of {
+        SuiteOf::Records => "PSA (g)".to_string(),
+        SuiteOf::Pairs(m) => format!("{} PSA (g)", m.label()),
+    };
     let mut c = Chart::new(
         WIDTH_PX,
         HEIGHT_PX,
         Axis::log_decades("Period T (s)", t_lo, t_hi),
-        Axis::log_decades("PSA (g)", a_lo, a_hi),
+        Axis::log_decades(psa_label, a_lo, a_hi),
     );
     c.title = extras.title;
     let drawn = if n_records > records.len() {
@@ -225,7 +231,7 @@ fn suite_chart(curves: &SuiteCurves, stats: &SuiteStats, extras: Extras<'_>) -> 
         String::new()
     };
     c.subtitle = Some(format!(
-        "{n_records} records{drawn}, damping {} %; geometric mean ± 1 σ_ln (sample)",
+        "{n_records} {members}{drawn}, damping {} %; geometric mean ± 1 σ_ln (sample)",
         100.0 * damping
     ));
     c.legend = LegendPosition::BottomLeft;
@@ -240,7 +246,7 @@ fn suite_chart(curves: &SuiteCurves, stats: &SuiteStats, extras: Extras<'_>) -> 
         );
     }
     for (i, pts) in records.into_iter().enumerate() {
-        let label = (i == 0).then(|| format!("records ({n_records})"));
+        let label = (i == 0).then(|| format!("{members} ({n_records})"));
         c.push_polyline(
             label,
             pts,

@@ -1,0 +1,238 @@
+//! `pairs.csv`: what a horizontal pair has once per damping rather than per period, a row
+//! per (pair, damping): the GMRotI50 angle and the peak ground acceleration and velocity
+//! as RotD50 and RotD100.
+//!
+//! Columns: `pair,h1,h2,damping,gmroti50_angle_deg,pga_rotd50_g,pga_rotd100_g,
+//! pgv_rotd50_<L>ps,pgv_rotd100_<L>ps`, <L> the length unit. Streamed like rotd.csv
+//! ([`PairsCsvWriter`]), rows given as [`PairRow`]s in SI units.
+
+use std::collections::HashMap;
+use std::io::Read;
+use std::path::Path;
+
+use super::OutputError;
+use super::atomic::AtomicFile;
+use super::csv_read::CsvTableReader;
+use super::rotd_csv::{same_components, write_fields};
+use crate::units::{G_MPS2, LengthUnit};
+
+/// One row of `pairs.csv`, SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairRow {
+    pub pair: String,
+    pub h1: String,
+    pub h2: String,
+    pub damping: f64,
+    /// The one angle in 0..90° GMRotI50 takes for every period (Boore et al. 2006).
+    pub gmroti50_angle_deg: f64,
+    pub pga_rotd50_mps2: f64,
+    pub pga_rotd100_mps2: f64,
+    pub pgv_rotd50_mps: f64,
+    pub pgv_rotd100_mps: f64,
+}
+
+/// The column names, `unit` naming the PGV columns.
+pub fn columns(unit: LengthUnit) -> [String; 9] {
+    let l = unit.suffix();
+    [
+        "pair".into(),
+        "h1".into(),
+        "h2".into(),
+        "damping".into(),
+        "gmroti50_angle_deg".into(),
+        "pga_rotd50_g".into(),
+        "pga_rotd100_g".into(),
+        format!("pgv_rotd50_{l}ps"),
+        format!("pgv_rotd100_{l}ps"),
+    ]
+}
+
+const VALUES: usize = 6;
+
+/// Streams `pairs.csv`; renamed into place on `finish`.
+pub struct PairsCsvWriter {
+    csv: csv::Writer<AtomicFile>,
+    unit: LengthUnit,
+    text: String,
+}
+
+impl PairsCsvWriter {
+    pub fn create(path: &Path, unit: LengthUnit) -> Result<Self, OutputError> {
+        Ok(PairsCsvWriter {
+            csv: super::create_csv(path, columns(unit))?,
+            unit,
+            text: String::new(),
+        })
+    }
+
+    pub fn unit(&self) -> LengthUnit {
+        self.unit
+    }
+
+    /// Append rows (a pair's, one per damping).
+    pub fn write_rows(&mut self, rows: &[PairRow]) -> Result<(), OutputError> {
+        let u = self.unit;
+        for r in rows {
+            let values = [
+                r.damping,
+                r.gmroti50_angle_deg,
+                r.pga_rotd50_mps2 / G_MPS2,
+                r.pga_rotd100_mps2 / G_MPS2,
+                u.from_m(r.pgv_rotd50_mps),
+                u.from_m(r.pgv_rotd100_mps),
+            ];
+            let ids = [r.pair.as_str(), r.h1.as_str(), r.h2.as_str()];
+            write_fields(&mut self.csv, &mut self.text, &ids, &values)?;
+        }
+        Ok(())
+    }
+
+    /// Append rows as another run wrote them (resume, merge), byte for byte.
+    pub fn write_raw(&mut self, rows: &[csv::ByteRecord]) -> Result<(), OutputError> {
+        super::write_raw(&mut self.csv, rows)
+    }
+
+    /// Flush, sync and rename into place.
+    pub fn finish(self) -> Result<(), OutputError> {
+        super::commit_csv(self.csv)
+    }
+}
+
+/// The rows of a pairs.csv read back.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairsTable {
+    pub length_unit: LengthUnit,
+    pub rows: Vec<PairRow>,
+}
+
+const EXPECTED: &str = "a pairs.csv header";
+
+/// Read a `pairs.csv` written by quakespec (any `--length-unit`, from `pgv_rotd50_<L>ps`).
+pub fn read(path: &Path) -> Result<PairsTable, OutputError> {
+    read_table(CsvTableReader::open(path, EXPECTED)?)
+}
+
+/// [`read`] on bytes from `reader`: `name` stands for the file in messages.
+pub fn read_from(name: &Path, reader: impl Read) -> Result<PairsTable, OutputError> {
+    read_table(CsvTableReader::from_reader(name, reader, EXPECTED)?)
+}
+
+fn read_table(mut r: CsvTableReader<impl Read>) -> Result<PairsTable, OutputError> {
+    let unit = r
+        .header()
+        .iter()
+        .find_map(|c| c.strip_prefix("pgv_rotd50_")?.strip_suffix("ps"))
+        .and_then(|u| u.parse::<LengthUnit>().ok())
+        .unwrap_or(LengthUnit::M);
+    let want = columns(unit);
+    let want: Vec<&str> = want.iter().map(String::as_str).collect();
+    r.expect_header(
+        &want,
+        " (is this a quakespec pairs.csv? <L> in pgv_rotd50_<L>ps is m, cm, mm, in or ft)",
+    )?;
+    let mut rows = Vec::new();
+    let mut components = HashMap::new();
+    while let Some(row) = r.next_row()? {
+        row.expect_columns()?;
+        let mut v = [0.0_f64; VALUES];
+        for (k, slot) in v.iter_mut().enumerate() {
+            *slot = row.number(k + 3)?;
+        }
+        same_components(&mut components, &row)?;
+        rows.push(PairRow {
+            pair: row.field(0).to_string(),
+            h1: row.field(1).to_string(),
+            h2: row.field(2).to_string(),
+            damping: v[0],
+            gmroti50_angle_deg: v[1],
+            pga_rotd50_mps2: v[2] * G_MPS2,
+            pga_rotd100_mps2: v[3] * G_MPS2,
+            pgv_rotd50_mps: unit.to_m(v[4]),
+            pgv_rotd100_mps: unit.to_m(v[5]),
+        });
+    }
+    Ok(PairsTable {
+        length_unit: unit,
+        rows,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(pair: &str, damping: f64) -> PairRow {
+        PairRow {
+            pair: pair.into(),
+            h1: format!("{pair}-H1"),
+            h2: format!("{pair}-H2"),
+            damping,
+            gmroti50_angle_deg: 41.0,
+            pga_rotd50_mps2: 0.31 * G_MPS2,
+            pga_rotd100_mps2: 0.5 * G_MPS2,
+            pgv_rotd50_mps: 0.254,
+            pgv_rotd100_mps: 0.3048,
+        }
+    }
+
+    #[test]
+    fn pairs_round_trip_in_centimetres() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("pairs.csv");
+        let rows = vec![row("A-CAT", 0.05), row("A-CAT", 0.02), row("x,\"y\"", 0.05)];
+        let mut w = PairsCsvWriter::create(&p, LengthUnit::Cm).unwrap();
+        w.write_rows(&rows[..2]).unwrap();
+        w.write_rows(&rows[2..]).unwrap();
+        // Nothing in place until finish.
+        assert!(!p.exists());
+        w.finish().unwrap();
+        let text = std::fs::read_to_string(&p).unwrap();
+        let first = text.lines().take(2).collect::<Vec<_>>();
+        assert_eq!(
+            first,
+            [
+                "pair,h1,h2,damping,gmroti50_angle_deg,pga_rotd50_g,pga_rotd100_g,pgv_rotd50_cmps,pgv_rotd100_cmps",
+                "A-CAT,A-CAT-H1,A-CAT-H2,0.05,41,0.31,0.5,25.4,30.48",
+            ]
+        );
+        let t = read(&p).unwrap();
+        assert_eq!(read_from(&p, text.as_bytes()).unwrap(), t);
+        assert_eq!(t.length_unit, LengthUnit::Cm);
+        assert_eq!(t.rows.len(), 3);
+        for (a, b) in t.rows.iter().zip(&rows) {
+            assert_eq!(
+                (&a.pair, &a.h1, &a.h2, a.damping),
+                (&b.pair, &b.h1, &b.h2, b.damping)
+            );
+            for (x, y) in [
+                (a.pga_rotd50_mps2, b.pga_rotd50_mps2),
+                (a.pga_rotd100_mps2, b.pga_rotd100_mps2),
+                (a.pgv_rotd50_mps, b.pgv_rotd50_mps),
+                (a.pgv_rotd100_mps, b.pgv_rotd100_mps),
+            ] {
+                assert!(
+                    (x - y).abs() <= 4.0 * f64::EPSILON * y,
+                    "{}: {x} vs {y}",
+                    a.pair
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn bad_pairs_files_name_the_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("pairs.csv");
+        let head = columns(LengthUnit::M).join(",");
+        let text = format!("{head}\np,a,b,0.05,1,2,3,4,5\np,a,c,0.02,1,2,3,4,5\n");
+        std::fs::write(&p, &text).unwrap();
+        let e = read(&p).unwrap_err().to_string();
+        assert!(e.contains("pairs.csv:3:") && e.contains("'a', 'b'"), "{e}");
+        std::fs::write(&p, format!("{head}\np,a,b,0.05,1,2,3,4,five\n")).unwrap();
+        let e = read(&p).unwrap_err().to_string();
+        assert!(
+            e.contains(":2: pgv_rotd100_mps 'five' is not a number"),
+            "{e}"
+        );
+    }
+}
