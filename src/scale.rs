@@ -13,9 +13,10 @@
 //!   range" of §16.2.3.1. One common factor f multiplies the arithmetic suite mean, so the
 //!   smallest f that satisfies it is f = max over the range of 0.9·Target(T)/mean_i PSA_i(T);
 //!   the suite mean then touches 90 % of the target at the controlling period and lies
-//!   above it elsewhere. The clause asks for maximum-direction (RotD100) spectra: quakespec
-//!   applies the rule to whatever spectra the file holds — feed it RotD100 spectra where
-//!   the clause is to be met. §16.2.2 asks for at least 11 motions.
+//!   above it elsewhere. The clause asks for maximum-direction (RotD100) spectra of
+//!   pairs: [`scale_pairs`] applies it to a rotd.csv's RotD100, a factor per pair scaling
+//!   both components; [`scale`] applies it to whatever spectra a table holds (a record's
+//!   own, from a spectra.csv). §16.2.2 asks for at least 11 motions (pairs).
 //!   `--t1 T` gives 0.2·T1 to 2.0·T1, §16.2.3.1's range for one fundamental period.
 //!
 //! Misfit of a scaled record: RMS over the range of ln(f·PSA_i/Target_i) (0 = a perfect
