@@ -3,7 +3,9 @@
 //! the reference on a tenth of the records, it is slow). Throughput is in oscillator-steps.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use quakespec::bench::Workload;
+use quakespec::bench::{PairWorkload, Workload};
+use quakespec::response::pairs::reference::PairReferenceBackend;
+use quakespec::response::pairs::{self, Angles, PairBackend};
 use quakespec::response::reference::ReferenceBackend;
 use quakespec::response::{self, Backend, ResponseOptions, cpu::CpuBackend};
 
@@ -36,5 +38,43 @@ fn bench_cpu(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_cpu);
+/// Pair-oscillator-steps per second of the pair engine, 180 angles, peaks at the samples
+/// (the target: ≥ 1e9 on the 2-core machine): the fast backend on the default pair
+/// workload (20 pairs × 8000 samples × 111 periods × 3 dampings), the reference on one pair.
+fn bench_pairs(c: &mut Criterion) {
+    let w = PairWorkload::default();
+    let grid = w.grid();
+    let angles = Angles::default();
+    let opts = ResponseOptions {
+        peaks: response::PeakMode::Samples,
+        ..Default::default()
+    };
+    let mut group = c.benchmark_group("pairs");
+    group.sample_size(10);
+    let all = w.pairs();
+    group.throughput(Throughput::Elements(pairs::pair_oscillator_steps(
+        &all, &grid, 0.0,
+    )));
+    group.bench_function("fast_20x8000x111x3_180_angles", |b| {
+        b.iter(|| {
+            CpuBackend
+                .compute_pairs(&all, &grid, &opts, angles)
+                .unwrap()
+        })
+    });
+    let one = &all[..1];
+    group.throughput(Throughput::Elements(pairs::pair_oscillator_steps(
+        one, &grid, 0.0,
+    )));
+    group.bench_function("reference_1x8000x111x3_180_angles", |b| {
+        b.iter(|| {
+            PairReferenceBackend
+                .compute_pairs(one, &grid, &opts, angles)
+                .unwrap()
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_cpu, bench_pairs);
 criterion_main!(benches);

@@ -8,7 +8,8 @@ use std::time::{Duration, Instant};
 use crate::grid::{NGA_WEST2_PERIODS_S, OscillatorGrid};
 use crate::record::{Format, Record, RecordMeta};
 use crate::response::gpu::{AdapterSummary, GpuBackend, Precision};
-use crate::response::{self, Backend, ResponseError, ResponseOptions};
+use crate::response::pairs::{self, Angles, PairBackend, PairInput};
+use crate::response::{self, Backend, PeakMode, ResponseError, ResponseOptions};
 
 /// The standard workload's size: 100 records × 8000 samples × 111 periods × 3 dampings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -129,6 +130,80 @@ pub fn wide_grid() -> OscillatorGrid {
     let mut periods = crate::grid::parse_periods("log:0.01:20:60").expect("static spec");
     periods.insert(0, 0.0);
     OscillatorGrid::new(periods, vec![0.005, 0.05, 0.3]).expect("static grid is valid")
+}
+
+/// The pair workload of `quakespec bench --pairs`: pairs of [`broadband_record`]s (two
+/// seeds per pair, so the components are independent and the motion turns through every
+/// direction, as recorded pairs do), 8000 samples at 0.01 s, on the standard grid
+/// (111 periods × 3 dampings). Unlike the single-component workload the content matters
+/// here: the angle loop runs only at the steps where some angle's peak can grow, and how
+/// often that is depends on the motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairWorkload {
+    pub pairs: usize,
+    pub samples: usize,
+    pub dt_s: f64,
+}
+
+impl Default for PairWorkload {
+    fn default() -> Self {
+        PairWorkload {
+            pairs: 20,
+            samples: 8000,
+            dt_s: 0.01,
+        }
+    }
+}
+
+impl PairWorkload {
+    pub fn pairs(&self) -> Vec<PairInput> {
+        (0..self.pairs)
+            .map(|i| {
+                let id = format!("benchpair{i:04}");
+                let seed = 2 * i as u64 + 1;
+                PairInput {
+                    dt_s: self.dt_s,
+                    h1_mps2: broadband_record(&id, self.samples, self.dt_s, seed).accel_mps2,
+                    h2_mps2: broadband_record(&id, self.samples, self.dt_s, seed + 1).accel_mps2,
+                    id,
+                }
+            })
+            .collect()
+    }
+
+    pub fn grid(&self) -> OscillatorGrid {
+        Workload::default().grid()
+    }
+}
+
+/// Time the pair `backend` on `pairs` (exact method, no tail, peaks read as `peaks` says):
+/// the best of `repeats` runs. Its figure counts pair-oscillator-steps
+/// ([`pairs::pair_oscillator_steps`]).
+pub fn time_pair_backend(
+    label: &str,
+    backend: &dyn PairBackend,
+    pairs: &[PairInput],
+    grid: &OscillatorGrid,
+    peaks: PeakMode,
+    angles: Angles,
+    repeats: usize,
+) -> Result<Figure, ResponseError> {
+    let opts = ResponseOptions {
+        peaks,
+        ..ResponseOptions::default()
+    };
+    let best = best_of(repeats, || {
+        let t = Instant::now();
+        for r in std::hint::black_box(backend.compute_pairs(pairs, grid, &opts, angles)?) {
+            r?;
+        }
+        Ok(t.elapsed())
+    })?;
+    Ok(Figure {
+        label: label.to_string(),
+        oscillator_steps: pairs::pair_oscillator_steps(pairs, grid, opts.tail_s),
+        seconds: best.as_secs_f64(),
+    })
 }
 
 /// One measured figure.

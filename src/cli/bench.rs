@@ -1,12 +1,16 @@
 //! `quakespec bench`: oscillator-steps per second on the fixed synthetic workload
 //! (100 records × 8000 samples × 111 periods × 3 dampings unless resized), every backend
-//! asked for measured side by side in one run.
+//! asked for measured side by side in one run. `--pairs`: pair-oscillator-steps per second
+//! of the pair engine instead (`bench::PairWorkload`).
 
 use anyhow::Context;
 use quakespec::bench::{self, Figure, Workload};
 use quakespec::response::Backend;
+use quakespec::response::PeakMode;
 use quakespec::response::cpu::CpuBackend;
 use quakespec::response::gpu::{GpuBackend, Precision};
+use quakespec::response::pairs::reference::PairReferenceBackend;
+use quakespec::response::pairs::{Angles, PairBackend};
 use quakespec::response::reference::ReferenceBackend;
 
 use super::Outcome;
@@ -28,6 +32,17 @@ pub struct BenchArgs {
     /// Timed runs per backend; the best is reported.
     #[arg(long, default_value_t = 3)]
     pub repeats: usize,
+    /// Measure the pair engine (RotD): --records pairs of broadband components, in
+    /// pair-oscillator-steps/s (both components of one pair, period and damping advanced
+    /// one step). The reference runs on one pair in 50 (at least one): it is slow.
+    #[arg(long)]
+    pub pairs: bool,
+    /// Rotation angles for --pairs.
+    #[arg(long, default_value_t = 180)]
+    pub angles: u32,
+    /// Where --pairs reads peaks: samples, peer or exact.
+    #[arg(long, default_value = "samples")]
+    pub peaks: PeakMode,
 }
 
 pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
@@ -35,6 +50,9 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
         args.records >= 1 && args.samples >= 2,
         "--records must be >= 1 and --samples >= 2"
     );
+    if args.pairs {
+        return run_pairs(&args);
+    }
     let w = Workload {
         records: args.records,
         samples: args.samples,
@@ -77,6 +95,64 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
     for (f, desc) in &figures {
         println!(
             "{:<10} {:>10.3e} oscillator-steps/s  ({} steps in {:.4} s)  {desc}",
+            f.label,
+            f.steps_per_s(),
+            f.oscillator_steps,
+            f.seconds
+        );
+    }
+    if let (Some(r), Some(c)) = (
+        figures.iter().find(|(f, _)| f.label == "reference"),
+        figures.iter().find(|(f, _)| f.label == "cpu"),
+    ) {
+        println!(
+            "cpu / reference: {:.1}x",
+            c.0.steps_per_s() / r.0.steps_per_s()
+        );
+    }
+    Ok(Outcome::AllGood)
+}
+
+/// `quakespec bench --pairs`.
+fn run_pairs(args: &BenchArgs) -> anyhow::Result<Outcome> {
+    let w = bench::PairWorkload {
+        pairs: args.records,
+        samples: args.samples,
+        ..bench::PairWorkload::default()
+    };
+    let pairs = w.pairs();
+    let grid = w.grid();
+    let angles = Angles { n: args.angles };
+    println!(
+        "pair workload: {} pairs x {} samples x {} periods x {} dampings, {} angles, peaks read at {}",
+        w.pairs,
+        w.samples,
+        grid.periods_s.len(),
+        grid.dampings.len(),
+        angles.n,
+        args.peaks
+    );
+    let mut figures: Vec<(Figure, String)> = Vec::new();
+    for name in args.backend.split(',').map(str::trim) {
+        let (backend, subset): (&dyn PairBackend, usize) = match name {
+            "reference" => (&PairReferenceBackend, pairs.len().div_ceil(50)),
+            "cpu" => (&CpuBackend, pairs.len()),
+            other => anyhow::bail!("--backend '{other}' with --pairs: measure reference or cpu"),
+        };
+        let f = bench::time_pair_backend(
+            name,
+            backend,
+            &pairs[..subset],
+            &grid,
+            args.peaks,
+            angles,
+            args.repeats,
+        )?;
+        figures.push((f, backend.describe()));
+    }
+    for (f, desc) in &figures {
+        println!(
+            "{:<10} {:>10.3e} pair-oscillator-steps/s  ({} steps in {:.4} s)  {desc}",
             f.label,
             f.steps_per_s(),
             f.oscillator_steps,

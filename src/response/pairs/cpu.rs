@@ -8,9 +8,16 @@
 //! The skip is exact, not an approximation (issue 10): |u_θ| = |u1 cos θ + u2 sin θ| ≤
 //! r = √(u1² + u2²) by Cauchy–Schwarz, so at a step where r ≤ m = min over angles of the
 //! running peaks no angle's peak can change. Each lane keeps m² and compares r² with it;
-//! the angle loop runs for the lanes above it only. Once the response has turned through
-//! every direction, m is of the order of RotD00 and the loop runs at the few steps where
-//! the response is larger than that.
+//! the angle update runs for the lanes above it only, and there scans only the chunks of
+//! angles whose own bound says they can grow ([`raise_angles`]).
+//!
+//! Cost, measured on `bench::PairWorkload` (independent broadband components, 180
+//! angles, samples): r exceeds m at 26.5 % of the lane-steps, a peak really grows at 13 %,
+//! and a hit scans 6 of the 23 chunks. The angle update dominates (97 % of the time), so
+//! this backend is ~5–7× the reference, not the issue's 1e9 pair-oscillator-steps/s: that
+//! needs a tighter first test (an inscribed ellipse of the peaks' hull instead of their
+//! inscribed circle) and an update that finds the one arc of angles a step raises
+//! without testing every chunk.
 
 use std::borrow::Cow;
 use std::collections::HashMap;
@@ -25,16 +32,29 @@ use crate::grid::OscillatorGrid;
 use crate::response::cpu::{CpuBackend, LANES, madd, simd_level};
 use crate::response::{PeakMode, ResponseError, ResponseOptions, coefficients};
 
-/// Angles are processed in chunks of this many (one AVX-512 register of f64, two AVX2):
-/// the angle table is padded to a multiple of it by repeating angle 0, whose peak is then
-/// held twice (harmless: a repeated value changes neither a maximum nor the minimum).
+/// Angles are processed in chunks of this many consecutive ones (one AVX-512 register of
+/// f64, two AVX2): the angle table is padded to a multiple of it by repeating angle 0 (as
+/// 180°, the same line), whose peak is then held twice (harmless: a repeated value changes
+/// neither a maximum nor a minimum).
 const ANGLE_CHUNK: usize = 8;
 
-/// cos θ and sin θ of every angle, padded to a multiple of [`ANGLE_CHUNK`].
+/// The most chunks of angles the fast backend takes: 1024 angles (a step of 0.18°); more
+/// go to the reference ([`CpuBackend`] refuses them).
+const MAX_CHUNKS: usize = 128;
+
+/// cos θ and sin θ of every angle, padded to a multiple of [`ANGLE_CHUNK`]; and per chunk
+/// its centre θc and a bound on how far its angles are from it: every θ of chunk k is
+/// within δ_k of θc_k (mod 180°).
 struct AngleTable {
     n: usize,
     cos: Vec<f64>,
     sin: Vec<f64>,
+    /// cos θc and sin θc per chunk.
+    centre_cos: Vec<f64>,
+    centre_sin: Vec<f64>,
+    /// sin δ per chunk (1 when δ ≥ 90°), raised by a few roundings' worth so the bound of
+    /// [`raise_angles`] holds for computed values too.
+    spread: Vec<f64>,
 }
 
 impl AngleTable {
@@ -43,15 +63,37 @@ impl AngleTable {
         let n = cs.len();
         let padded = n.div_ceil(ANGLE_CHUNK) * ANGLE_CHUNK;
         let at = |i: usize| cs[if i < n { i } else { 0 }];
+        let deg = |i: usize| if i < n { angles.deg(i) } else { 180.0 };
+        let (mut centre_cos, mut centre_sin, mut spread) = (vec![], vec![], vec![]);
+        for k in 0..padded / ANGLE_CHUNK {
+            let lo = deg(k * ANGLE_CHUNK);
+            let hi = deg(k * ANGLE_CHUNK + ANGLE_CHUNK - 1);
+            let centre = ((lo + hi) / 2.0).to_radians();
+            let half = ((hi - lo) / 2.0).to_radians();
+            centre_cos.push(centre.cos());
+            centre_sin.push(centre.sin());
+            spread.push(if half >= std::f64::consts::FRAC_PI_2 {
+                1.0
+            } else {
+                half.sin() + 1e-12
+            });
+        }
         AngleTable {
             n,
             cos: (0..padded).map(|i| at(i).0).collect(),
             sin: (0..padded).map(|i| at(i).1).collect(),
+            centre_cos,
+            centre_sin,
+            spread,
         }
     }
 
     fn padded(&self) -> usize {
         self.cos.len()
+    }
+
+    fn chunks(&self) -> usize {
+        self.centre_cos.len()
     }
 }
 
@@ -121,28 +163,59 @@ fn blocks(grid: &OscillatorGrid, dt_s: f64, peaks: PeakMode) -> Vec<PairBlock> {
     out
 }
 
-/// Lane `l`'s angle loop: every angle's peak raised to |x cos θ + y sin θ| where larger,
-/// and the new minimum over angles returned. Vectorized across angles; the minimum is kept
-/// in [`ANGLE_CHUNK`] partial minima (an element-wise operation, not a reduction, so no
-/// reassociation is needed for SIMD).
+/// Lane `l`'s angle update at a step where r exceeds its smallest peak: every angle's peak
+/// raised to |x cos θ + y sin θ| where larger; `chunk_min` holds the lane's smallest peak
+/// per chunk and is kept; returns the new smallest peak over all angles.
+///
+/// A chunk is scanned only where its angles can grow. With p = u·e(θc) and
+/// q = u·e(θc + 90°), u_θ = p cos(θ − θc) + q sin(θ − θc), so for |θ − θc| ≤ δ,
+/// |u_θ| ≤ |p| + |q| sin δ: where that is at most the chunk's smallest peak, no peak of the
+/// chunk changes (exact, like the test on r). The angles a step raises form one arc (the
+/// directions that separate u from the hull of the past ±states, whose support function
+/// the peaks are), so a step scans one or two chunks, not all.
 #[inline(always)]
-fn raise_angles<const FMA: bool>(peaks: &mut [f64], t: &AngleTable, x: f64, y: f64) -> f64 {
-    let mut m = [f64::INFINITY; ANGLE_CHUNK];
-    for ((p, c), s) in peaks
-        .chunks_exact_mut(ANGLE_CHUNK)
-        .zip(t.cos.chunks_exact(ANGLE_CHUNK))
-        .zip(t.sin.chunks_exact(ANGLE_CHUNK))
-    {
-        for q in 0..ANGLE_CHUNK {
-            let val = madd::<FMA>(x, c[q], y * s[q]).abs();
-            // Selects, not f64::max/min: their NaN rules block vectorization.
-            let np = if val > p[q] { val } else { p[q] };
-            p[q] = np;
-            m[q] = if np < m[q] { np } else { m[q] };
-        }
+fn raise_angles<const FMA: bool>(
+    peaks: &mut [f64],
+    chunk_min: &mut [f64],
+    t: &AngleTable,
+    x: f64,
+    y: f64,
+) -> f64 {
+    // The chunks' bounds first, in a loop of its own that vectorizes across chunks.
+    let nc = t.chunks();
+    let mut grows = [false; MAX_CHUNKS];
+    for k in 0..nc {
+        let p = madd::<FMA>(x, t.centre_cos[k], y * t.centre_sin[k]).abs();
+        let q = madd::<FMA>(y, t.centre_cos[k], -(x * t.centre_sin[k])).abs();
+        let bound = madd::<FMA>(q, t.spread[k], p * (1.0 + 1e-12));
+        grows[k] = bound > chunk_min[k];
     }
-    m.iter()
-        .fold(f64::INFINITY, |a, &b| if b < a { b } else { a })
+    let mut smallest = f64::INFINITY;
+    for k in 0..nc {
+        if grows[k] {
+            let at = k * ANGLE_CHUNK;
+            let (p, c, s) = (
+                &mut peaks[at..at + ANGLE_CHUNK],
+                &t.cos[at..at + ANGLE_CHUNK],
+                &t.sin[at..at + ANGLE_CHUNK],
+            );
+            let mut m = f64::INFINITY;
+            for q in 0..ANGLE_CHUNK {
+                let val = madd::<FMA>(x, c[q], y * s[q]).abs();
+                // Selects, not f64::max/min: their NaN rules block vectorization.
+                let np = if val > p[q] { val } else { p[q] };
+                p[q] = np;
+                m = if np < m { np } else { m };
+            }
+            chunk_min[k] = m;
+        }
+        smallest = if chunk_min[k] < smallest {
+            chunk_min[k]
+        } else {
+            smallest
+        };
+    }
+    smallest
 }
 
 /// The time loop over one block: per lane, the peaks at every (padded) angle,
@@ -162,8 +235,11 @@ fn run_block_generic<const FMA: bool>(
     let mut peaks = vec![0.0_f64; LANES * np];
     let (mut u1, mut v1) = ([0.0_f64; LANES], [0.0_f64; LANES]);
     let (mut u2, mut v2) = ([0.0_f64; LANES], [0.0_f64; LANES]);
-    // Per lane, the square of the smallest running peak over angles.
+    // Per lane, the square of the smallest running peak over angles, and the smallest per
+    // chunk of angles.
     let mut min2 = [0.0_f64; LANES];
+    let nc = t.chunks();
+    let mut chunk_min = vec![0.0_f64; LANES * nc];
     let ns = b.ns;
     for k in 0..h1.len().saturating_sub(1) {
         for j in 0..ns {
@@ -194,8 +270,13 @@ fn run_block_generic<const FMA: bool>(
             if any {
                 for l in 0..LANES {
                     if r2[l] > min2[l] {
-                        let m =
-                            raise_angles::<FMA>(&mut peaks[l * np..(l + 1) * np], t, u1[l], u2[l]);
+                        let m = raise_angles::<FMA>(
+                            &mut peaks[l * np..(l + 1) * np],
+                            &mut chunk_min[l * nc..(l + 1) * nc],
+                            t,
+                            u1[l],
+                            u2[l],
+                        );
                         min2[l] = m * m;
                     }
                 }
@@ -316,7 +397,7 @@ fn pair_batch(
 impl PairBackend for CpuBackend {
     fn describe(&self) -> String {
         format!(
-            "cpu pairs (f64, {} threads, {}, {} oscillators per block, angle loop at the steps where a peak can grow)",
+            "cpu pairs (f64, {} threads, {}, {} oscillators per block, angles updated only where a peak can grow)",
             rayon::current_num_threads(),
             simd_level(),
             LANES
@@ -331,6 +412,13 @@ impl PairBackend for CpuBackend {
         angles: Angles,
     ) -> Result<Vec<Result<PairPeaks, ResponseError>>, ResponseError> {
         check_request(opts, angles, "cpu pair")?;
+        if angles.n as usize > MAX_CHUNKS * ANGLE_CHUNK {
+            return Err(ResponseError::Unsupported(format!(
+                "--angles {}: the cpu pair backend takes at most {} angles: give fewer",
+                angles.n,
+                MAX_CHUNKS * ANGLE_CHUNK
+            )));
+        }
         if opts.peaks == PeakMode::Exact {
             return Err(ResponseError::Unsupported(
                 "--peaks exact is not available for pairs yet: use --peaks peer or samples".into(),
