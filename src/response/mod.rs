@@ -9,6 +9,8 @@
 //! - [`select`]: which backend runs (`auto`, `gpu`, `cpu`), and `auto`'s fallback from the
 //!   GPU to the CPU mid-run.
 //! - [`compare`]: whether two sets of peaks agree within a tolerance, and where not.
+//! - [`within_step`]: the exact motion inside a step and its continuous-time extrema
+//!   (`--peaks exact`).
 
 /// `name()`, `Display` and a trimmed, case-insensitive `FromStr` for an enum of options,
 /// from one list: a variant's first name is the one printed, any others are accepted too.
@@ -65,6 +67,7 @@ pub mod peak_mode;
 pub mod pipeline;
 pub mod reference;
 pub mod select;
+pub mod within_step;
 
 pub use peak_mode::PeakMode;
 pub use select::{AutoBackend, BackendChoice, Computed, Fallback, SelectError};
