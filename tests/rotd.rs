@@ -377,8 +377,15 @@ fn rotating_the_input_by_a_multiple_of_the_step_leaves_rotd_unchanged() {
 fn every_backend_equals_the_reference_on_every_sample_pair() {
     let grid = small_grid();
     let angles = Angles::default();
-    let pairs = common::sample_pairs();
-    for peaks in [PeakMode::Samples, PeakMode::Peer] {
+    let all = common::sample_pairs();
+    for peaks in [PeakMode::Samples, PeakMode::Peer, PeakMode::Exact] {
+        // Exact's reference root-finds inside every step at every angle (~1 µs each): on
+        // the two shortest pairs (1646 and 1000 samples) only.
+        let pairs: Vec<PairInput> = if peaks == PeakMode::Exact {
+            all.iter().filter(|p| p.npts() <= 2000).cloned().collect()
+        } else {
+            all.clone()
+        };
         let o = ResponseOptions {
             peaks,
             tail_s: 2.0,

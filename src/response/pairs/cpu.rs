@@ -4,6 +4,8 @@
 //! Work is split into (pair, block of oscillators) tasks that rayon spreads over the
 //! threads, as the single-component backend does ([`crate::response::cpu`]). A block's
 //! oscillators share the sub-step count ns (peer mode), so one time loop serves them.
+//! `--peaks exact` runs a scalar loop per (pair, oscillator) instead, screened by
+//! `within_step`'s bounds ([`exact_oscillator`]).
 //!
 //! The skip is exact, not an approximation (issue 10): |u_θ| = |u1 cos θ + u2 sin θ| ≤
 //! r = √(u1² + u2²) by Cauchy–Schwarz, so at a step where r ≤ m = min over angles of the
@@ -394,6 +396,84 @@ fn pair_batch(
     out
 }
 
+/// `--peaks exact` for one oscillator: the reference's recurrence (so the states are the
+/// reference's, bit for bit), and per step two exact screens before any root finding
+/// (`within_step`'s bounds, never below the true maxima): a step whose bound on
+/// max √(u1² + u2²) is at most the smallest peak over angles is skipped whole; otherwise
+/// an angle whose own bound on max |u_θ| is at most its peak is. The maxima computed are
+/// the reference's own calls, so the peaks equal the reference's.
+fn exact_oscillator(
+    osc: crate::grid::Oscillator,
+    dt_s: f64,
+    h1: &[f64],
+    h2: &[f64],
+    cos_sin: &[(f64, f64)],
+) -> Vec<f64> {
+    use crate::response::reference::step;
+    use crate::response::within_step::{Quantity, WithinStep};
+    let ws = WithinStep::new(osc, dt_s);
+    let c = coefficients::exact(osc, dt_s);
+    let a = c.a();
+    let (mut x1, mut x2) = ((0.0_f64, 0.0_f64), (0.0_f64, 0.0_f64));
+    let mut out = vec![0.0_f64; cos_sin.len()];
+    let mut smallest = 0.0_f64;
+    for k in 0..h1.len().saturating_sub(1) {
+        let radius = ws.bound_radius_u(
+            [x1.0, x2.0],
+            [x1.1, x2.1],
+            [h1[k], h2[k]],
+            [h1[k + 1], h2[k + 1]],
+        );
+        if radius > smallest {
+            for (p, &(cos, sin)) in out.iter_mut().zip(cos_sin) {
+                let (u0, v0) = (x1.0 * cos + x2.0 * sin, x1.1 * cos + x2.1 * sin);
+                let (a0, a1) = (h1[k] * cos + h2[k] * sin, h1[k + 1] * cos + h2[k + 1] * sin);
+                if ws.bound_abs(Quantity::Displacement, u0, v0, a0, a1) > *p {
+                    *p = p.max(ws.max_abs_u(u0, v0, a0, a1));
+                }
+            }
+            smallest = out.iter().fold(f64::INFINITY, |m, &p| m.min(p));
+        }
+        x1 = step(&a, &c, x1, h1[k], h1[k + 1]);
+        x2 = step(&a, &c, x2, h2[k], h2[k + 1]);
+    }
+    out
+}
+
+/// Pair peaks for a batch under `--peaks exact`: rayon over every (pair, oscillator).
+fn exact_batch(
+    pairs: &[PairInput],
+    grid: &OscillatorGrid,
+    opts: &ResponseOptions,
+    angles: Angles,
+) -> Vec<Result<PairPeaks, ResponseError>> {
+    let cos_sin = angles.cos_sin();
+    let n = cos_sin.len();
+    pairs
+        .par_iter()
+        .map(|p| {
+            p.check(opts.tail_s)?;
+            let (h1, h2) = p.excitation(opts.tail_s);
+            let rigid = rigid_angle_peaks(&h1, &h2, &cos_sin);
+            let per_osc: Vec<Vec<f64>> = (0..grid.len())
+                .into_par_iter()
+                .map(|i| {
+                    let osc = grid.oscillator(i);
+                    if osc.period_s == 0.0 {
+                        rigid.clone()
+                    } else {
+                        exact_oscillator(osc, p.dt_s, &h1, &h2, &cos_sin)
+                    }
+                })
+                .collect();
+            Ok(PairPeaks {
+                n_angles: n,
+                sd_m: per_osc.concat(),
+            })
+        })
+        .collect()
+}
+
 impl PairBackend for CpuBackend {
     fn describe(&self) -> String {
         format!(
@@ -420,9 +500,7 @@ impl PairBackend for CpuBackend {
             )));
         }
         if opts.peaks == PeakMode::Exact {
-            return Err(ResponseError::Unsupported(
-                "--peaks exact is not available for pairs yet: use --peaks peer or samples".into(),
-            ));
+            return Ok(exact_batch(pairs, grid, opts, angles));
         }
         Ok(pair_batch(pairs, grid, opts, angles))
     }
@@ -455,7 +533,8 @@ mod tests {
     /// Every angle of every oscillator equals the every-angle-every-step reference to 1e-12
     /// of its largest peak over angles ([`compare_peaks`]; FMA rounds each state update and each rotation once instead of twice; the
     /// recurrence is stable, so the differences stay ~1e-14), in samples and peer, with a
-    /// tail, rigid oscillators, padding lanes and an odd angle count (padding angles).
+    /// tail, rigid oscillators, padding lanes and an odd angle count (padding angles); and in
+    /// exact, where the screens must never skip a step or angle that raises a peak.
     #[test]
     fn fast_equals_reference_on_synthetic_pairs() {
         let grid = OscillatorGrid::new(
@@ -464,8 +543,15 @@ mod tests {
         )
         .unwrap();
         let pairs = synthetic_pairs();
-        for peaks in [PeakMode::Samples, PeakMode::Peer] {
-            for angles in [Angles { n: 180 }, Angles { n: 37 }] {
+        for peaks in [PeakMode::Samples, PeakMode::Peer, PeakMode::Exact] {
+            // Exact's reference finds the maximum inside every step at every angle (root
+            // finding, ~1 µs each): the odd angle count alone keeps the test short.
+            let counts: &[u32] = if peaks == PeakMode::Exact {
+                &[37]
+            } else {
+                &[180, 37]
+            };
+            for angles in counts.iter().map(|&n| Angles { n }) {
                 let opts = ResponseOptions {
                     tail_s: 1.0,
                     peaks,

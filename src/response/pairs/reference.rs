@@ -7,6 +7,7 @@ use super::{Angles, PairBackend, PairInput, PairPeaks, check_request, rigid_angl
 use crate::grid::{Oscillator, OscillatorGrid};
 use crate::response::coefficients;
 use crate::response::reference::step;
+use crate::response::within_step::WithinStep;
 use crate::response::{PeakMode, ResponseError, ResponseOptions};
 
 /// Peak |u_θ| (m) at every angle of one oscillator, both components from rest, by the exact
@@ -14,7 +15,10 @@ use crate::response::{PeakMode, ResponseError, ResponseOptions};
 /// - samples: after every record step;
 /// - peer: each record step split into [`crate::response::PeakMode::substeps`] steps
 ///   h = dt/ns of the linearly interpolated input ([`super::substep_accel`]), the
-///   coefficients those of step h, read after every sub-step.
+///   coefficients those of step h, read after every sub-step;
+/// - exact: inside every step too: per angle, the continuous-time max of |u_θ| over the
+///   step ([`WithinStep::max_abs_u`] of the rotated state and input: the oscillator is
+///   linear, so u_θ is the response to the rotated input from the rotated state).
 ///
 /// `cos_sin` from [`Angles::cos_sin`]. `osc.period_s` must be > 0.
 pub fn oscillator_angle_peaks(
@@ -27,9 +31,7 @@ pub fn oscillator_angle_peaks(
 ) -> Result<Vec<f64>, ResponseError> {
     debug_assert!(osc.period_s > 0.0);
     if peaks == PeakMode::Exact {
-        return Err(ResponseError::Unsupported(
-            "--peaks exact is not available for pairs yet: use --peaks peer or samples".into(),
-        ));
+        return Ok(exact_angle_peaks(osc, dt_s, h1_mps2, h2_mps2, cos_sin));
     }
     let ns = peaks.substeps(osc.period_s, dt_s);
     let c = coefficients::exact(osc, dt_s / ns as f64);
@@ -47,6 +49,36 @@ pub fn oscillator_angle_peaks(
         }
     }
     Ok(out)
+}
+
+/// [`oscillator_angle_peaks`] for `--peaks exact`: every angle at every step, inside the
+/// step.
+fn exact_angle_peaks(
+    osc: Oscillator,
+    dt_s: f64,
+    h1_mps2: &[f64],
+    h2_mps2: &[f64],
+    cos_sin: &[(f64, f64)],
+) -> Vec<f64> {
+    let ws = WithinStep::new(osc, dt_s);
+    let c = coefficients::exact(osc, dt_s);
+    let a = c.a();
+    let (mut x1, mut x2) = ((0.0_f64, 0.0_f64), (0.0_f64, 0.0_f64));
+    let mut out = vec![0.0_f64; cos_sin.len()];
+    for k in 0..h1_mps2.len().saturating_sub(1) {
+        for (p, &(cos, sin)) in out.iter_mut().zip(cos_sin) {
+            let m = ws.max_abs_u(
+                x1.0 * cos + x2.0 * sin,
+                x1.1 * cos + x2.1 * sin,
+                h1_mps2[k] * cos + h2_mps2[k] * sin,
+                h1_mps2[k + 1] * cos + h2_mps2[k + 1] * sin,
+            );
+            *p = p.max(m);
+        }
+        x1 = step(&a, &c, x1, h1_mps2[k], h1_mps2[k + 1]);
+        x2 = step(&a, &c, x2, h2_mps2[k], h2_mps2[k + 1]);
+    }
+    out
 }
 
 /// Peaks of every oscillator of the grid at every angle for one pair (exact method).
@@ -215,6 +247,34 @@ mod tests {
         let cs = Angles { n: 4 }.cos_sin();
         let p = oscillator_angle_peaks(osc, dt, &a, &zero, PeakMode::Peer, &cs).unwrap();
         assert_eq!(p[0], single);
+    }
+
+    /// Exact reads inside the steps: never below what the samples read (to rounding), and
+    /// above it where the steps are coarse; for (a, 0) the angle-0 peak is the
+    /// single-component continuous-time SD (the within-step maximum on the same states).
+    #[test]
+    fn exact_reads_at_least_the_samples() {
+        let r = broadband_record("g", 600, 0.01, 11).accel_mps2;
+        let q = broadband_record("h", 600, 0.01, 12).accel_mps2;
+        let cs = Angles { n: 12 }.cos_sin();
+        for t in [0.03, 0.2, 3.0] {
+            let osc = Oscillator {
+                period_s: t,
+                damping: 0.05,
+            };
+            let s = oscillator_angle_peaks(osc, 0.01, &r, &q, PeakMode::Samples, &cs).unwrap();
+            let e = oscillator_angle_peaks(osc, 0.01, &r, &q, PeakMode::Exact, &cs).unwrap();
+            assert!(
+                s.iter().zip(&e).all(|(s, e)| *e >= s * (1.0 - 1e-12)),
+                "T = {t} s: {s:?} vs {e:?}"
+            );
+            if t == 0.03 {
+                assert!(
+                    s.iter().zip(&e).any(|(s, e)| e > s),
+                    "T = {t} s: dt/T = 1/3"
+                );
+            }
+        }
     }
 
     #[test]
