@@ -484,7 +484,7 @@ pub fn execute(
         }
         if let Some(ps) = &mut out.pairs {
             let failures = ps.write_batch(
-                backend,
+                &crate::response::cpu::CpuBackend, // HACK until AutoBackend: PairBackend
                 &cfg.grid,
                 &cfg.response,
                 &cfg.pairs,

@@ -4,7 +4,6 @@
 //! completed, and their plots beside the records'.
 
 use std::collections::HashMap;
-use std::path::Path;
 
 use rayon::prelude::*;
 
@@ -19,7 +18,7 @@ use crate::pairs::{PairError, PairSpec, Pairer, ReadyPair, Unpaired};
 use crate::plot::PlotOptions;
 use crate::plot::pairs::{PairLabel, pair_plots};
 use crate::record::{Orientation, Record};
-use crate::response::pairs::{Angles, PairBackend, PairPeaks};
+use crate::response::pairs::{Angles, PairBackend, PairInput, PairPeaks, pair_oscillator_steps};
 use crate::response::pipeline::compute_pairs_isolated;
 use crate::response::{ResponseError, ResponseOptions};
 use crate::spectra::SpectrumPoint;
@@ -182,45 +181,53 @@ impl PairStage {
                 Err(e) => inputs.iter().map(|_| Err(e.clone())).collect(),
             }
         };
+        let points = &self.points;
+        let measure_and_plot = |input: &PairInput,
+                                peaks: Result<PairPeaks, ResponseError>,
+                                pair: &ReadyPair|
+         -> Result<PairMeasures, String> {
+            let peaks = peaks.map_err(|e| e.to_string())?;
+            let m = rotd::measures(input, grid, cfg.angles, &peaks, cfg.gmroti_tmax_s)
+                .map_err(|e| e.to_string())?;
+            let rows = rotd_rows(pair, &m);
+            let (Some(p1), Some(p2)) = (points.get(&pair.h1.id), points.get(&pair.h2.id)) else {
+                return Ok(m);
+            };
+            let label = PairLabel {
+                pair: pair.id.clone(),
+                h1: pair.h1.id.clone(),
+                h2: pair.h2.id.clone(),
+                event: pair.h1.meta.event.clone(),
+                station: pair.h1.meta.station.clone(),
+            };
+            if let Some(images) =
+                pair_plots(&label, &rows, p1, p2, plots).map_err(|e| e.to_string())?
+            {
+                PairPlotFiles(&images)
+                    .write(layout, &pair.id)
+                    .map_err(|e| e.to_string())?;
+            }
+            Ok(m)
+        };
         // Measures and plots in parallel; rows written in order below.
-        let done: Vec<Result<PairMeasures, String>> = inputs
+        let done: Vec<(Result<PairMeasures, String>, u64)> = inputs
             .par_iter()
             .zip(peaks)
             .zip(&computed)
-            .map(|((input, peaks), pair)| -> Result<PairMeasures, String> {
-                let peaks = peaks.map_err(|e| e.to_string())?;
-                let m = rotd::measures(input, grid, cfg.angles, &peaks, cfg.gmroti_tmax_s)
-                    .map_err(|e| e.to_string())?;
-                let rows = rotd_rows(pair, &m);
-                let (Some(p1), Some(p2)) =
-                    (self.points.get(&pair.h1.id), self.points.get(&pair.h2.id))
-                else {
-                    return Ok(m);
-                };
-                let label = PairLabel {
-                    pair: pair.id.clone(),
-                    h1: pair.h1.id.clone(),
-                    h2: pair.h2.id.clone(),
-                    event: pair.h1.meta.event.clone(),
-                    station: pair.h1.meta.station.clone(),
-                };
-                if let Some(images) =
-                    pair_plots(&label, &rows, p1, p2, plots).map_err(|e| e.to_string())?
-                {
-                    PairPlotFiles(&images)
-                        .write(layout, &pair.id)
-                        .map_err(|e| e.to_string())?;
-                }
-                Ok(m)
+            .map(|((input, peaks), pair)| {
+                let steps =
+                    pair_oscillator_steps(std::slice::from_ref(input), grid, response.tail_s);
+                (measure_and_plot(input, peaks, pair), steps)
             })
             .collect();
+
         let mut failures = Vec::new();
         let mut done = done.into_iter();
         let mut carried = carried;
         for slot in slots {
             match slot {
                 PairSlot::Computed { pair, input } => {
-                    let result = done.next().expect("a result per computed pair");
+                    let (result, steps) = done.next().expect("a result per computed pair");
                     for id in [&pair.h1.id, &pair.h2.id] {
                         self.points.remove(id);
                     }
@@ -231,11 +238,7 @@ impl PairStage {
                             records.set_pair(&pair.h1.id, &pair.id);
                             records.set_pair(&pair.h2.id, &pair.id);
                             self.report.computed += 1;
-                            self.report.pair_oscillator_steps +=
-                                (pair.common_npts().saturating_sub(1)
-                                    + crate::response::tail_samples(pair.h1.dt_s, response.tail_s))
-                                    as u64
-                                    * grid.len() as u64;
+                            self.report.pair_oscillator_steps += steps;
                             self.written.push(WrittenPair {
                                 id: pair.id.clone(),
                                 h1: pair.h1.id.clone(),
