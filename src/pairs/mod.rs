@@ -79,11 +79,12 @@ pub struct Member {
 }
 
 impl Member {
-    fn of(r: &Record) -> Self {
-        Member {
+    /// Boxed: errors carry two of them, and `PairError` stays small enough to return.
+    fn of(r: &Record) -> Box<Self> {
+        Box::new(Member {
             id: r.id.clone(),
             source: r.source.clone(),
-        }
+        })
     }
 }
 
@@ -118,9 +119,9 @@ pub enum PairError {
     )]
     DtDiffers {
         pair: String,
-        h1: Member,
+        h1: Box<Member>,
         h1_dt_s: f64,
-        h2: Member,
+        h2: Box<Member>,
         h2_dt_s: f64,
     },
     /// Both azimuths are stated and are not at right angles (90° ± 1°).
@@ -131,9 +132,9 @@ pub enum PairError {
     )]
     NotOrthogonal {
         pair: String,
-        h1: Member,
+        h1: Box<Member>,
         h1_azimuth_deg: f64,
-        h2: Member,
+        h2: Box<Member>,
         h2_azimuth_deg: f64,
     },
     /// The pairs file names a record whose header says it is vertical.
@@ -146,7 +147,7 @@ pub enum PairError {
         path: PathBuf,
         line: usize,
         pair: String,
-        member: Member,
+        member: Box<Member>,
     },
     /// The pairs file names by its path a file of several channels.
     #[error(
@@ -158,7 +159,7 @@ pub enum PairError {
         path: PathBuf,
         line: usize,
         name: String,
-        member: Member,
+        member: Box<Member>,
     },
 }
 
@@ -331,12 +332,15 @@ impl Pairer {
         match outcome {
             Push::Nothing => Vec::new(),
             Push::Error(e) => vec![Err(e)],
-            Push::Pair {
-                h1,
-                h2,
-                given_id,
-                notes,
-            } => vec![self.make_pair(h1, h2, given_id, notes)],
+            Push::Pair(p) => {
+                let PushedPair {
+                    h1,
+                    h2,
+                    given_id,
+                    notes,
+                } = *p;
+                vec![self.make_pair(h1, h2, given_id, notes)]
+            }
         }
     }
 
@@ -464,12 +468,16 @@ impl Pairer {
 enum Push {
     Nothing,
     Error(PairError),
-    Pair {
-        h1: Held,
-        h2: Held,
-        given_id: Option<String>,
-        notes: Vec<String>,
-    },
+    /// Boxed: two held records are far larger than the other outcomes.
+    Pair(Box<PushedPair>),
+}
+
+/// Two held records that form a pair, in h1, h2 order.
+struct PushedPair {
+    h1: Held,
+    h2: Held,
+    given_id: Option<String>,
+    notes: Vec<String>,
 }
 
 fn norm(s: &str) -> String {
@@ -672,12 +680,12 @@ fn push_auto(
         group,
         format!("{} and {} were paired already", h1.record.id, h2.record.id),
     );
-    Push::Pair {
+    Push::Pair(Box::new(PushedPair {
         h1,
         h2,
         given_id: None,
         notes: note.into_iter().collect(),
-    }
+    }))
 }
 
 fn file_state(path: &Path) -> Result<FileState, PairError> {
@@ -781,12 +789,12 @@ fn push_file(
     if slot.held.iter().all(Option::is_some) {
         slot.done = true;
         let [a, b] = std::mem::take(&mut slot.held);
-        return Push::Pair {
+        return Push::Pair(Box::new(PushedPair {
             h1: a.expect("held"),
             h2: b.expect("held"),
             given_id: slot.row.pair.clone(),
             notes: Vec::new(),
-        };
+        }));
     }
     Push::Nothing
 }

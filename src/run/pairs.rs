@@ -54,7 +54,11 @@ impl PairsConfig {
 
 /// A place in rotd.csv's order: a pair this run computes, or one carried over.
 pub(super) enum PairSlot {
-    Computed { pair: ReadyPair, input: usize },
+    /// Boxed: a pair holds both records, far more than a carried pair's ids.
+    Computed {
+        pair: Box<ReadyPair>,
+        input: usize,
+    },
     Carried(WrittenPair),
 }
 
@@ -138,7 +142,10 @@ impl PairStage {
         }
         for res in self.pairer.push(r) {
             match res {
-                Ok(pair) => self.slots.push(PairSlot::Computed { pair, input }),
+                Ok(pair) => self.slots.push(PairSlot::Computed {
+                    pair: Box::new(pair),
+                    input,
+                }),
                 Err(e) => failures.push(failure(&e, r)),
             }
         }
@@ -168,7 +175,7 @@ impl PairStage {
         let computed: Vec<&ReadyPair> = slots
             .iter()
             .filter_map(|s| match s {
-                PairSlot::Computed { pair, .. } => Some(pair),
+                PairSlot::Computed { pair, .. } => Some(pair.as_ref()),
                 PairSlot::Carried(_) => None,
             })
             .collect();

@@ -53,10 +53,7 @@ pub fn group_key(path: &std::path::Path) -> String {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    loop {
-        let Some((stem, ext)) = name.rsplit_once('.') else {
-            break;
-        };
+    while let Some((stem, ext)) = name.rsplit_once('.') {
         let e = ext.to_ascii_lowercase();
         // `.NS2`/`.EW2` (KiK-net's surface channels) are component extensions too.
         let component =
