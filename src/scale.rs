@@ -155,6 +155,7 @@ pub struct Scaling {
 
 /// One record's (period, PSA g) points inside the range, from its rows at one damping.
 fn points_in_range(
+    member: &str,
     table: &SpectraTable,
     record: &str,
     rows: &[usize],
@@ -169,7 +170,7 @@ fn points_in_range(
         }
         if !(psa_g.is_finite() && psa_g > 0.0) {
             return Err(ScaleError::Data(format!(
-                "record '{record}', damping {damping}, period {t} s: PSA is {psa_g} g; scaling in log needs PSA > 0"
+                "{member} '{record}', damping {damping}, period {t} s: PSA is {psa_g} g; scaling in log needs PSA > 0"
             )));
         }
         v.push((t, psa_g));
@@ -177,12 +178,12 @@ fn points_in_range(
     v.sort_by(|a, b| a.0.total_cmp(&b.0));
     if v.windows(2).any(|w| w[0].0 == w[1].0) {
         return Err(ScaleError::Data(format!(
-            "record '{record}' has two rows for one period at damping {damping}: each record may appear once per damping and period"
+            "{member} '{record}' has two rows for one period at damping {damping}: each {member} may appear once per damping and period"
         )));
     }
     if v.is_empty() {
         return Err(ScaleError::Data(format!(
-            "record '{record}' (damping {damping}) has no periods in the range {}–{} s: widen the range or compute the spectra on a grid with periods inside it",
+            "{member} '{record}' (damping {damping}) has no periods in the range {}–{} s: widen the range or compute the spectra on a grid with periods inside it",
             range.min_s, range.max_s
         )));
     }
@@ -235,6 +236,18 @@ pub fn scale(
     method: ScaleMethod,
     damping: Option<f64>,
 ) -> Result<Scaling, ScaleError> {
+    scale_members("record", table, target, range, method, damping)
+}
+
+/// [`scale`], messages calling a member of the table `member` ("record", "pair").
+fn scale_members(
+    member: &str,
+    table: &SpectraTable,
+    target: &DesignSpectrum,
+    range: PeriodRange,
+    method: ScaleMethod,
+    damping: Option<f64>,
+) -> Result<Scaling, ScaleError> {
     target.check_covers(range.min_s, range.max_s)?;
     let all = table.dampings();
     if all.is_empty() {
@@ -266,7 +279,7 @@ pub fn scale(
             if rows.is_empty() {
                 continue;
             }
-            let pts = points_in_range(table, id, &rows, d, &range)?;
+            let pts = points_in_range(member, table, id, &rows, d, &range)?;
             let tgt = target_at(target, &pts)?;
             per.push(InRange {
                 record: id.to_string(),
@@ -289,7 +302,7 @@ pub fn scale(
                 }
             }
             ScaleMethod::Asce7 => {
-                let sf = asce7_suite_factor(d, &per)?;
+                let sf = asce7_suite_factor(member, d, &per)?;
                 for r in per {
                     records.push(RecordScale {
                         misfit_ln_rms: misfit_ln_rms(sf.scale_factor, &r.points, &r.target_g),
@@ -343,13 +356,24 @@ pub fn scale_pairs(
     if pairs.rows.is_empty() {
         return Err(ScaleError::Data("the rotd.csv file has no rows".into()));
     }
-    scale(&pairs.spectra_of(measure), target, range, method, damping)
+    scale_members(
+        "pair",
+        &pairs.spectra_of(measure),
+        target,
+        range,
+        method,
+        damping,
+    )
 }
 
 /// ASCE 7-16 §16.2.3.2: the smallest common factor with suite mean ≥ 90 % of the target
 /// at every period in the range. Every record must have the same periods there (the
 /// suite mean is taken period by period).
-fn asce7_suite_factor(damping: f64, per: &[InRange]) -> Result<SuiteFactor, ScaleError> {
+fn asce7_suite_factor(
+    member: &str,
+    damping: f64,
+    per: &[InRange],
+) -> Result<SuiteFactor, ScaleError> {
     let first = &per[0];
     let (first_id, first_pts, tgt) = (&first.record, &first.points, &first.target_g);
     for InRange {
@@ -360,7 +384,7 @@ fn asce7_suite_factor(damping: f64, per: &[InRange]) -> Result<SuiteFactor, Scal
     {
         if pts.len() != first_pts.len() || pts.iter().zip(first_pts).any(|(a, b)| a.0 != b.0) {
             return Err(ScaleError::Data(format!(
-                "records '{first_id}' and '{id}' have different periods in the range at damping {damping}: the ASCE 7 suite mean needs every record on the same period grid"
+                "{member}s '{first_id}' and '{id}' have different periods in the range at damping {damping}: the ASCE 7 suite mean needs every {member} on the same period grid"
             )));
         }
     }

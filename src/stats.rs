@@ -957,6 +957,27 @@ mod tests {
     }
 
     #[test]
+    fn pair_measures_parse_and_name_rotd_csv_columns() {
+        assert_eq!(" RotD100 ".parse::<PairMeasure>(), Ok(PairMeasure::RotD100));
+        assert_eq!("GMRotI50".parse::<PairMeasure>(), Ok(PairMeasure::GmRotI50));
+        let e = "rotd84".parse::<PairMeasure>().unwrap_err();
+        assert!(e.contains("'rotd84'") && e.contains("gmroti50"), "{e}");
+        for m in PairMeasure::ALL {
+            assert_eq!(m.name().parse::<PairMeasure>(), Ok(m));
+        }
+        // Every column a suite of pairs names is one of rotd.csv's.
+        let cols = crate::output::rotd_csv::columns(LengthUnit::Ft);
+        for m in PairMeasure::ALL {
+            let of = SuiteOf::Pairs(m);
+            for &q in of.measures() {
+                let c = of.column(q, LengthUnit::Ft);
+                assert!(cols.contains(&c), "{m}: {c}");
+            }
+        }
+        assert_eq!(SuiteOf::Records.measures(), Measure::ALL);
+    }
+
+    #[test]
     fn pseudo_spectra_that_do_not_follow_sd_are_refused() {
         let mut p = point(1.0, 0.05, 0.3);
         p.psa_mps2 *= 1.01;

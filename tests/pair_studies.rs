@@ -189,6 +189,21 @@ fn asce7_on_pairs_is_one_factor_that_puts_the_rotd100_mean_at_ninety_percent() {
         e.contains("--measure rotd100") && e.contains("§16.2.3.2"),
         "{e}"
     );
+    // Messages call a pair a pair.
+    let e = scale_pairs(
+        &pairs,
+        PairMeasure::RotD100,
+        &target(),
+        PeriodRange::new(1.1, 1.9).unwrap(),
+        ScaleMethod::Asce7,
+        None,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("pair 'P1' (damping 0.05) has no periods in the range"),
+        "{e}"
+    );
 }
 
 #[test]
