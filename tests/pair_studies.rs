@@ -22,9 +22,9 @@ use std::path::{Path, PathBuf};
 use assert_cmd::Command;
 use predicates::prelude::*;
 use quakespec::design::DesignSpectrum;
-use quakespec::output::pair_plot_files::{PairFile, PairPlotFiles, pair_file};
+use quakespec::output::pair_plot_files::PairPlotFiles;
 use quakespec::output::rotd_csv::{self, RotdCsvWriter, RotdRow};
-use quakespec::output::{RunLayout, suite_csv::SUITE_COLUMNS};
+use quakespec::output::{PairFile, RunLayout, suite_csv::SUITE_COLUMNS};
 use quakespec::plot::pairs::{PairLabel, pair_charts, pair_plots};
 use quakespec::plot::{Axes, PlotFormat, PlotOptions};
 use quakespec::scale::{PeriodRange, ScaleMethod, scale_pairs, scaled_table};
@@ -591,7 +591,7 @@ fn pair_plots_at_two_dampings_keep_colours_and_dash_the_second() {
     let written = PairPlotFiles(&plots).write(&layout, "P").unwrap();
     assert_eq!(written.len(), 4);
     for f in PairFile::ALL {
-        assert!(written.contains(&pair_file(&layout, "P", f)), "{f:?}");
+        assert!(written.contains(&layout.pair_file("P", f)), "{f:?}");
     }
     assert!(
         std::fs::read_to_string(dir.path().join("plots/P.rotd.svg"))
