@@ -17,6 +17,7 @@
 use std::collections::HashMap;
 
 use crate::response::coefficients::omega;
+use crate::spectra::rotd::RotdRow;
 use crate::spectra::{SpectraTable, SpectrumPoint};
 use crate::units::{G_MPS2, LengthUnit};
 
@@ -182,6 +183,34 @@ impl PairMeasure {
     /// Whether rotd.csv has an SD column of its own for this measure.
     pub fn has_sd_column(self) -> bool {
         matches!(self, PairMeasure::RotD50 | PairMeasure::RotD100)
+    }
+
+    /// This measure's PSA in `row` (m/s²).
+    pub fn psa_mps2(self, row: &RotdRow) -> f64 {
+        match self {
+            PairMeasure::RotD00 => row.rotd00_psa_mps2,
+            PairMeasure::RotD50 => row.rotd50_psa_mps2,
+            PairMeasure::RotD100 => row.rotd100_psa_mps2,
+            PairMeasure::GmRotI50 => row.gmroti50_psa_mps2,
+            PairMeasure::Gm => row.gm_psa_mps2,
+        }
+    }
+
+    /// This measure's SD in `row` (m): the row's own for RotD50 and RotD100, else PSA/ω²
+    /// (for each measure PSA = ω²·SD holds by definition: RotDnn and GMRotI50 are
+    /// percentiles or geometric means of peak displacements, times ω², and the geometric
+    /// mean of the components' PSA is ω² times that of their SD). 0 at T = 0, where PSA is
+    /// the peak ground acceleration.
+    pub fn sd_m(self, row: &RotdRow) -> f64 {
+        match self {
+            PairMeasure::RotD50 => row.rotd50_sd_m,
+            PairMeasure::RotD100 => row.rotd100_sd_m,
+            _ if row.period_s > 0.0 => {
+                let w = omega(row.period_s);
+                self.psa_mps2(row) / (w * w)
+            }
+            _ => 0.0,
+        }
     }
 }
 

@@ -46,7 +46,7 @@ const PAIRS: [(&str, &str, &str, [f64; 4]); 3] = [
 
 /// A fixture row: RotD100 = `rotd100_g`, the other measures fixed fractions of it, SD =
 /// PSA/ω² (0 at T = 0).
-fn row(pair: (&str, &str, &str), damping: f64, period_s: f64, rotd100_g: f64) -> RotdRow {
+fn row(damping: f64, period_s: f64, rotd100_g: f64) -> RotdRow {
     let psa = |k: f64| k * rotd100_g * G_MPS2;
     let sd = |k: f64| {
         if period_s > 0.0 {
@@ -56,9 +56,6 @@ fn row(pair: (&str, &str, &str), damping: f64, period_s: f64, rotd100_g: f64) ->
         }
     };
     RotdRow {
-        pair: pair.0.into(),
-        h1: pair.1.into(),
-        h2: pair.2.into(),
         damping,
         period_s,
         rotd00_psa_mps2: psa(0.4),
@@ -72,24 +69,19 @@ fn row(pair: (&str, &str, &str), damping: f64, period_s: f64, rotd100_g: f64) ->
     }
 }
 
-fn fixture_rows() -> Vec<RotdRow> {
-    let mut rows = Vec::new();
-    for &(p, h1, h2, ratio) in &PAIRS {
-        rows.push(row((p, h1, h2), 0.05, 0.0, 0.4));
-        for k in 0..4 {
-            rows.push(row((p, h1, h2), 0.05, PERIODS[k], ratio[k] * TARGET_G[k]));
-        }
-    }
-    rows
+/// A fixture pair's rows: T = 0 (PGA 0.4 g), then the four periods.
+fn fixture_rows(ratio: [f64; 4]) -> Vec<RotdRow> {
+    std::iter::once(row(0.05, 0.0, 0.4))
+        .chain((0..4).map(|k| row(0.05, PERIODS[k], ratio[k] * TARGET_G[k])))
+        .collect()
 }
 
 /// rotd.csv (SD in cm) and target.csv in `dir`.
 fn write_fixture(dir: &Path) -> (PathBuf, PathBuf) {
     let rotd = dir.join("rotd.csv");
     let mut w = RotdCsvWriter::create(&rotd, LengthUnit::Cm).unwrap();
-    let rows = fixture_rows();
-    for pair in rows.chunks(5) {
-        w.write_rows(pair).unwrap();
+    for &(p, h1, h2, ratio) in &PAIRS {
+        w.write_pair(p, h1, h2, &fixture_rows(ratio)).unwrap();
     }
     w.finish().unwrap();
     let target = dir.join("target.csv");
@@ -488,10 +480,7 @@ fn pair_label() -> PairLabel {
 
 #[test]
 fn pair_plot_curves_land_where_the_numbers_say() {
-    let rows: Vec<RotdRow> = fixture_rows()
-        .into_iter()
-        .filter(|r| r.pair == "P3")
-        .collect();
+    let rows = fixture_rows(PAIRS[2].3);
     let h1 = component(1.6, 0.05);
     let h2 = component(1.1, 0.05);
     let opts = PlotOptions {
@@ -559,7 +548,7 @@ fn pair_plots_at_two_dampings_keep_colours_and_dash_the_second() {
     let mut rows = Vec::new();
     for d in [0.05, 0.02] {
         for (&t, a) in PERIODS.iter().zip(TARGET_G) {
-            rows.push(row(("P", "a", "b"), d, t, a));
+            rows.push(row(d, t, a));
         }
     }
     let h1: Vec<SpectrumPoint> = [component(1.0, 0.05), component(1.3, 0.02)].concat();

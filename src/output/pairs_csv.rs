@@ -4,32 +4,18 @@
 //!
 //! Columns: `pair,h1,h2,damping,gmroti50_angle_deg,pga_rotd50_g,pga_rotd100_g,
 //! pgv_rotd50_<L>ps,pgv_rotd100_<L>ps`, <L> the length unit. Streamed like rotd.csv
-//! ([`PairsCsvWriter`]), rows given as [`PairRow`]s in SI units.
+//! ([`PairsCsvWriter`]), rows given as the measures' [`PairSummary`]s in SI units with
+//! the pair's ids.
 
-use std::collections::HashMap;
 use std::io::Read;
 use std::path::Path;
 
 use super::OutputError;
 use super::atomic::AtomicFile;
 use super::csv_read::CsvTableReader;
-use super::rotd_csv::{same_components, write_fields};
+use super::rotd_csv::{PairIds, PairIndex, write_fields};
+pub use crate::spectra::rotd::PairSummary;
 use crate::units::{G_MPS2, LengthUnit};
-
-/// One row of `pairs.csv`, SI units.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PairRow {
-    pub pair: String,
-    pub h1: String,
-    pub h2: String,
-    pub damping: f64,
-    /// The one angle in 0..90° GMRotI50 takes for every period (Boore et al. 2006).
-    pub gmroti50_angle_deg: f64,
-    pub pga_rotd50_mps2: f64,
-    pub pga_rotd100_mps2: f64,
-    pub pgv_rotd50_mps: f64,
-    pub pgv_rotd100_mps: f64,
-}
 
 /// The column names, `unit` naming the PGV columns.
 pub fn columns(unit: LengthUnit) -> [String; 9] {
@@ -69,8 +55,14 @@ impl PairsCsvWriter {
         self.unit
     }
 
-    /// Append rows (a pair's, one per damping).
-    pub fn write_rows(&mut self, rows: &[PairRow]) -> Result<(), OutputError> {
+    /// Append pair `pair`'s rows (one per damping), h1 and h2 its components' record ids.
+    pub fn write_pair(
+        &mut self,
+        pair: &str,
+        h1: &str,
+        h2: &str,
+        rows: &[PairSummary],
+    ) -> Result<(), OutputError> {
         let u = self.unit;
         for r in rows {
             let values = [
@@ -81,8 +73,7 @@ impl PairsCsvWriter {
                 u.from_m(r.pgv_rotd50_mps),
                 u.from_m(r.pgv_rotd100_mps),
             ];
-            let ids = [r.pair.as_str(), r.h1.as_str(), r.h2.as_str()];
-            write_fields(&mut self.csv, &mut self.text, &ids, &values)?;
+            write_fields(&mut self.csv, &mut self.text, &[pair, h1, h2], &values)?;
         }
         Ok(())
     }
@@ -98,11 +89,20 @@ impl PairsCsvWriter {
     }
 }
 
-/// The rows of a pairs.csv read back.
+/// One row of a [`PairsTable`]: the pair (an index into [`PairsTable::pairs`]) and its
+/// values at one damping.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairsRow {
+    pub pair: usize,
+    pub summary: PairSummary,
+}
+
+/// The rows of a pairs.csv read back: each pair's ids once, the rows in file order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PairsTable {
     pub length_unit: LengthUnit,
-    pub rows: Vec<PairRow>,
+    pub pairs: Vec<PairIds>,
+    pub rows: Vec<PairsRow>,
 }
 
 const EXPECTED: &str = "a pairs.csv header";
@@ -131,28 +131,28 @@ fn read_table(mut r: CsvTableReader<impl Read>) -> Result<PairsTable, OutputErro
         " (is this a quakespec pairs.csv? <L> in pgv_rotd50_<L>ps is m, cm, mm, in or ft)",
     )?;
     let mut rows = Vec::new();
-    let mut components = HashMap::new();
+    let mut pairs = PairIndex::default();
     while let Some(row) = r.next_row()? {
         row.expect_columns()?;
         let mut v = [0.0_f64; VALUES];
         for (k, slot) in v.iter_mut().enumerate() {
             *slot = row.number(k + 3)?;
         }
-        same_components(&mut components, &row)?;
-        rows.push(PairRow {
-            pair: row.field(0).to_string(),
-            h1: row.field(1).to_string(),
-            h2: row.field(2).to_string(),
-            damping: v[0],
-            gmroti50_angle_deg: v[1],
-            pga_rotd50_mps2: v[2] * G_MPS2,
-            pga_rotd100_mps2: v[3] * G_MPS2,
-            pgv_rotd50_mps: unit.to_m(v[4]),
-            pgv_rotd100_mps: unit.to_m(v[5]),
+        rows.push(PairsRow {
+            pair: pairs.index(&row)?,
+            summary: PairSummary {
+                damping: v[0],
+                gmroti50_angle_deg: v[1],
+                pga_rotd50_mps2: v[2] * G_MPS2,
+                pga_rotd100_mps2: v[3] * G_MPS2,
+                pgv_rotd50_mps: unit.to_m(v[4]),
+                pgv_rotd100_mps: unit.to_m(v[5]),
+            },
         });
     }
     Ok(PairsTable {
         length_unit: unit,
+        pairs: pairs.pairs,
         rows,
     })
 }
@@ -161,11 +161,8 @@ fn read_table(mut r: CsvTableReader<impl Read>) -> Result<PairsTable, OutputErro
 mod tests {
     use super::*;
 
-    fn row(pair: &str, damping: f64) -> PairRow {
-        PairRow {
-            pair: pair.into(),
-            h1: format!("{pair}-H1"),
-            h2: format!("{pair}-H2"),
+    fn row(damping: f64) -> PairSummary {
+        PairSummary {
             damping,
             gmroti50_angle_deg: 41.0,
             pga_rotd50_mps2: 0.31 * G_MPS2,
@@ -179,10 +176,11 @@ mod tests {
     fn pairs_round_trip_in_centimetres() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("pairs.csv");
-        let rows = vec![row("A-CAT", 0.05), row("A-CAT", 0.02), row("x,\"y\"", 0.05)];
+        let rows = [row(0.05), row(0.02), row(0.05)];
         let mut w = PairsCsvWriter::create(&p, LengthUnit::Cm).unwrap();
-        w.write_rows(&rows[..2]).unwrap();
-        w.write_rows(&rows[2..]).unwrap();
+        w.write_pair("A-CAT", "A-CAT090", "A-CAT180", &rows[..2])
+            .unwrap();
+        w.write_pair("x,\"y\"", "x1", "x2", &rows[2..]).unwrap();
         // Nothing in place until finish.
         assert!(!p.exists());
         w.finish().unwrap();
@@ -192,17 +190,20 @@ mod tests {
             first,
             [
                 "pair,h1,h2,damping,gmroti50_angle_deg,pga_rotd50_g,pga_rotd100_g,pgv_rotd50_cmps,pgv_rotd100_cmps",
-                "A-CAT,A-CAT-H1,A-CAT-H2,0.05,41,0.31,0.5,25.4,30.48",
+                "A-CAT,A-CAT090,A-CAT180,0.05,41,0.31,0.5,25.4,30.48",
             ]
         );
         let t = read(&p).unwrap();
         assert_eq!(read_from(&p, text.as_bytes()).unwrap(), t);
         assert_eq!(t.length_unit, LengthUnit::Cm);
+        assert_eq!(t.pairs[1].pair, "x,\"y\"");
         assert_eq!(t.rows.len(), 3);
-        for (a, b) in t.rows.iter().zip(&rows) {
+        for (k, (a, b)) in t.rows.iter().zip(&rows).enumerate() {
+            assert_eq!(a.pair, k / 2);
+            let a = a.summary;
             assert_eq!(
-                (&a.pair, &a.h1, &a.h2, a.damping),
-                (&b.pair, &b.h1, &b.h2, b.damping)
+                (a.damping, a.gmroti50_angle_deg),
+                (b.damping, b.gmroti50_angle_deg)
             );
             for (x, y) in [
                 (a.pga_rotd50_mps2, b.pga_rotd50_mps2),
@@ -212,8 +213,7 @@ mod tests {
             ] {
                 assert!(
                     (x - y).abs() <= 4.0 * f64::EPSILON * y,
-                    "{}: {x} vs {y}",
-                    a.pair
+                    "row {k}: {x} vs {y}"
                 );
             }
         }

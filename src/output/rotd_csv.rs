@@ -8,8 +8,8 @@
 //! round-trip an f64; ids are quoted where they must be and read back as written.
 //!
 //! Rows arrive a pair at a time ([`RotdCsvWriter`], streamed like spectra.csv: a run may
-//! hold 10,000 pairs) as [`RotdRow`]s in SI units; the reader gives them back as a
-//! [`RotdTable`].
+//! hold 10,000 pairs) as the measures' [`RotdRow`]s in SI units with the pair's ids; the
+//! reader gives them back as a [`RotdTable`].
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -20,64 +20,17 @@ use super::OutputError;
 use super::atomic::AtomicFile;
 use super::csv_read::{CsvTableReader, Row};
 use crate::response::coefficients::omega;
+pub use crate::spectra::rotd::RotdRow;
 use crate::spectra::{SpectraRow, SpectraTable, SpectrumPoint};
 use crate::stats::PairMeasure;
 use crate::units::{G_MPS2, LengthUnit};
 
-/// One row of `rotd.csv`, SI units (accelerations m/s², displacements m).
-#[derive(Debug, Clone, PartialEq)]
-pub struct RotdRow {
+/// A pair's id and its components' record ids (h1: the one angles are measured from).
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct PairIds {
     pub pair: String,
-    /// Record id of the component rotation angles are measured from.
     pub h1: String,
-    /// Record id of the other component (θ = 90°).
     pub h2: String,
-    pub damping: f64,
-    pub period_s: f64,
-    /// Minimum over rotation angles of the peak oscillator response, as PSA = ω²·SD.
-    pub rotd00_psa_mps2: f64,
-    /// Median over rotation angles (Boore 2010).
-    pub rotd50_psa_mps2: f64,
-    /// Maximum over rotation angles: ASCE/SEI 7-16's maximum-direction spectrum.
-    pub rotd100_psa_mps2: f64,
-    /// The angle (from h1 towards h2) at which RotD100 occurs.
-    pub rotd100_angle_deg: f64,
-    /// GMRotI50 (Boore, Watson-Lamprey & Abrahamson 2006).
-    pub gmroti50_psa_mps2: f64,
-    /// Geometric mean of the as-recorded components' PSA.
-    pub gm_psa_mps2: f64,
-    pub rotd50_sd_m: f64,
-    pub rotd100_sd_m: f64,
-}
-
-impl RotdRow {
-    /// The PSA of `measure` (m/s²).
-    pub fn psa_mps2(&self, measure: PairMeasure) -> f64 {
-        match measure {
-            PairMeasure::RotD00 => self.rotd00_psa_mps2,
-            PairMeasure::RotD50 => self.rotd50_psa_mps2,
-            PairMeasure::RotD100 => self.rotd100_psa_mps2,
-            PairMeasure::GmRotI50 => self.gmroti50_psa_mps2,
-            PairMeasure::Gm => self.gm_psa_mps2,
-        }
-    }
-
-    /// The SD of `measure` (m): the file's column for RotD50 and RotD100, else PSA/ω²
-    /// (for each measure PSA = ω²·SD holds by definition: RotDnn and GMRotI50 are
-    /// percentiles of peak displacements times ω², the geometric mean of the components'
-    /// PSA is ω² times that of their SD). 0 at T = 0, where PSA is the peak ground
-    /// acceleration.
-    pub fn sd_m(&self, measure: PairMeasure) -> f64 {
-        match measure {
-            PairMeasure::RotD50 => self.rotd50_sd_m,
-            PairMeasure::RotD100 => self.rotd100_sd_m,
-            _ if self.period_s > 0.0 => {
-                let w = omega(self.period_s);
-                self.psa_mps2(measure) / (w * w)
-            }
-            _ => 0.0,
-        }
-    }
 }
 
 /// The column names, `unit` naming the SD columns.
@@ -119,12 +72,9 @@ fn values_in(r: &RotdRow, unit: LengthUnit) -> [f64; VALUES] {
     ]
 }
 
-/// A row back in SI from its ids and its value fields in the file's units.
-fn row_from(pair: &str, h1: &str, h2: &str, v: [f64; VALUES], unit: LengthUnit) -> RotdRow {
+/// A row back in SI from its value fields in the file's units.
+fn row_from(v: [f64; VALUES], unit: LengthUnit) -> RotdRow {
     RotdRow {
-        pair: pair.to_string(),
-        h1: h1.to_string(),
-        h2: h2.to_string(),
         damping: v[0],
         period_s: v[1],
         rotd00_psa_mps2: v[2] * G_MPS2,
@@ -184,16 +134,18 @@ impl RotdCsvWriter {
         self.unit
     }
 
-    /// Append rows (a pair's, in the order given).
-    pub fn write_rows(&mut self, rows: &[RotdRow]) -> Result<(), OutputError> {
+    /// Append pair `pair`'s rows (in the order given: the measures' grid order), h1 and h2
+    /// its components' record ids.
+    pub fn write_pair(
+        &mut self,
+        pair: &str,
+        h1: &str,
+        h2: &str,
+        rows: &[RotdRow],
+    ) -> Result<(), OutputError> {
         for r in rows {
-            let ids = [r.pair.as_str(), r.h1.as_str(), r.h2.as_str()];
-            write_fields(
-                &mut self.csv,
-                &mut self.text,
-                &ids,
-                &values_in(r, self.unit),
-            )?;
+            let values = values_in(r, self.unit);
+            write_fields(&mut self.csv, &mut self.text, &[pair, h1, h2], &values)?;
         }
         Ok(())
     }
@@ -209,63 +161,77 @@ impl RotdCsvWriter {
     }
 }
 
-/// The rows of a rotd.csv, e.g. read back.
+/// One row of a [`RotdTable`]: the pair (an index into [`RotdTable::pairs`]) and its
+/// values at one damping and period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairRotdRow {
+    pub pair: usize,
+    pub row: RotdRow,
+}
+
+/// The rows of a rotd.csv, e.g. read back: each pair's ids once, and the rows in file
+/// order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RotdTable {
     /// The length unit of its SD columns.
     pub length_unit: LengthUnit,
-    pub rows: Vec<RotdRow>,
+    /// Pairs in order of first appearance.
+    pub pairs: Vec<PairIds>,
+    pub rows: Vec<PairRotdRow>,
 }
 
 impl RotdTable {
     /// Pair ids in order of first appearance.
     pub fn pair_ids(&self) -> Vec<&str> {
-        self.rows_by_pair().into_iter().map(|(p, _)| p).collect()
+        self.pairs.iter().map(|p| p.pair.as_str()).collect()
     }
 
-    /// The row indices of each pair, pairs in order of first appearance.
-    pub fn rows_by_pair(&self) -> Vec<(&str, Vec<usize>)> {
-        let mut at: HashMap<&str, usize> = HashMap::new();
-        let mut out: Vec<(&str, Vec<usize>)> = Vec::new();
-        for (i, r) in self.rows.iter().enumerate() {
-            let k = *at.entry(r.pair.as_str()).or_insert_with(|| {
-                out.push((r.pair.as_str(), Vec::new()));
-                out.len() - 1
-            });
-            out[k].1.push(i);
+    /// The pair named `pair`.
+    pub fn pair(&self, pair: &str) -> Option<&PairIds> {
+        self.pairs.iter().find(|p| p.pair == pair)
+    }
+
+    /// Each pair's component record ids (h1, h2), by pair id.
+    pub fn components(&self) -> HashMap<&str, (&str, &str)> {
+        self.pairs
+            .iter()
+            .map(|p| (p.pair.as_str(), (p.h1.as_str(), p.h2.as_str())))
+            .collect()
+    }
+
+    /// Each pair with its rows (in file order), pairs in order of first appearance: what
+    /// [`crate::plot::pairs::pair_plots`] takes.
+    pub fn rows_by_pair(&self) -> Vec<(&PairIds, Vec<RotdRow>)> {
+        let mut out: Vec<(&PairIds, Vec<RotdRow>)> =
+            self.pairs.iter().map(|p| (p, Vec::new())).collect();
+        for r in &self.rows {
+            out[r.pair].1.push(r.row);
         }
         out
     }
 
-    /// Each pair's component record ids (h1, h2).
-    pub fn components(&self) -> HashMap<&str, (&str, &str)> {
-        self.rows
-            .iter()
-            .map(|r| (r.pair.as_str(), (r.h1.as_str(), r.h2.as_str())))
-            .collect()
-    }
-
     /// The spectra of one measure as a spectra table, a "record" per pair (named by the
     /// pair id), so suite statistics, scaling and overlay plots work on pairs as on
-    /// records. Each point has the measure's PSA and SD ([`RotdRow::sd_m`]), PSV = ω·SD;
-    /// SA (the total acceleration, which the measures do not define) is set to PSA and
-    /// is never written for pairs.
+    /// records. Each point has the measure's PSA and SD ([`PairMeasure::sd_m`]), PSV =
+    /// ω·SD; SA (the total acceleration, which the measures do not define) is set to PSA
+    /// and is never written for pairs.
     pub fn spectra_of(&self, measure: PairMeasure) -> SpectraTable {
         let rows = self
             .rows
             .iter()
             .map(|r| {
-                let (sd_m, psa_mps2) = (r.sd_m(measure), r.psa_mps2(measure));
-                let psv_mps = if r.period_s > 0.0 {
-                    omega(r.period_s) * sd_m
+                let (sd_m, psa_mps2) = (measure.sd_m(&r.row), measure.psa_mps2(&r.row));
+                let period_s = r.row.period_s;
+                let psv_mps = if period_s > 0.0 {
+                    omega(period_s) * sd_m
                 } else {
                     0.0
                 };
                 SpectraRow {
-                    record: r.pair.clone(),
+                    record: self.pairs[r.pair].pair.clone(),
                     point: SpectrumPoint {
-                        period_s: r.period_s,
-                        damping: r.damping,
+                        period_s,
+                        damping: r.row.damping,
                         sd_m,
                         sv_mps: psv_mps,
                         sa_mps2: psa_mps2,
@@ -310,39 +276,55 @@ fn read_table(mut r: CsvTableReader<impl Read>) -> Result<RotdTable, OutputError
         " (is this a quakespec rotd.csv? <L> in rotd50_sd_<L>, rotd100_sd_<L> is m, cm, mm, in or ft; pairs.csv, a row per pair and damping, is another file)",
     )?;
     let mut rows = Vec::new();
-    let mut components: HashMap<String, (String, String)> = HashMap::new();
+    let mut pairs = PairIndex::default();
     while let Some(row) = r.next_row()? {
         row.expect_columns()?;
         let mut v = [0.0_f64; VALUES];
         for (k, slot) in v.iter_mut().enumerate() {
             *slot = row.number(k + 3)?;
         }
-        let (pair, h1, h2) = (row.field(0), row.field(1), row.field(2));
-        same_components(&mut components, &row)?;
-        rows.push(row_from(pair, h1, h2, v, unit));
+        rows.push(PairRotdRow {
+            pair: pairs.index(&row)?,
+            row: row_from(v, unit),
+        });
     }
     Ok(RotdTable {
         length_unit: unit,
+        pairs: pairs.pairs,
         rows,
     })
 }
 
-/// Refuse a row whose pair (field 0) was given other components (fields 1 and 2) on an
-/// earlier line: a pair id names one pair of records throughout a file.
-pub(crate) fn same_components(
-    seen: &mut HashMap<String, (String, String)>,
-    row: &Row<'_>,
-) -> Result<(), OutputError> {
-    let (pair, h1, h2) = (row.field(0), row.field(1), row.field(2));
-    match seen.get(pair) {
-        Some((a, b)) if a != h1 || b != h2 => Err(row.error(format!(
-            "pair '{pair}' has components h1 '{h1}', h2 '{h2}' here but '{a}', '{b}' on an earlier line: a pair id names one pair of records"
-        ))),
-        Some(_) => Ok(()),
-        None => {
-            seen.insert(pair.to_string(), (h1.to_string(), h2.to_string()));
-            Ok(())
+/// The pairs of a file being read, in order of first appearance, found by id.
+#[derive(Default)]
+pub(crate) struct PairIndex {
+    pub(crate) pairs: Vec<PairIds>,
+    at: HashMap<String, usize>,
+}
+
+impl PairIndex {
+    /// The index of the pair of `row` (fields 0, 1, 2: pair, h1, h2). Refuses a pair id
+    /// given other components on an earlier line: a pair id names one pair of records
+    /// throughout a file.
+    pub(crate) fn index(&mut self, row: &Row<'_>) -> Result<usize, OutputError> {
+        let (pair, h1, h2) = (row.field(0), row.field(1), row.field(2));
+        if let Some(&k) = self.at.get(pair) {
+            let p = &self.pairs[k];
+            if p.h1 != h1 || p.h2 != h2 {
+                return Err(row.error(format!(
+                    "pair '{pair}' has components h1 '{h1}', h2 '{h2}' here but '{}', '{}' on an earlier line: a pair id names one pair of records",
+                    p.h1, p.h2
+                )));
+            }
+            return Ok(k);
         }
+        self.pairs.push(PairIds {
+            pair: pair.to_string(),
+            h1: h1.to_string(),
+            h2: h2.to_string(),
+        });
+        self.at.insert(pair.to_string(), self.pairs.len() - 1);
+        Ok(self.pairs.len() - 1)
     }
 }
 
@@ -392,14 +374,11 @@ fn first_column(head: &[u8]) -> Option<&str> {
 mod tests {
     use super::*;
 
-    fn row(pair: &str, h1: &str, h2: &str, period_s: f64, k: f64) -> RotdRow {
+    fn row(period_s: f64, k: f64) -> RotdRow {
         let w = if period_s > 0.0 { omega(period_s) } else { 0.0 };
         let (r50, r100) = (0.3 * k * G_MPS2, 0.4 * k * G_MPS2);
         let sd = |psa: f64| if w > 0.0 { psa / (w * w) } else { 0.0 };
         RotdRow {
-            pair: pair.into(),
-            h1: h1.into(),
-            h2: h2.into(),
             damping: 0.05,
             period_s,
             rotd00_psa_mps2: 0.1 * k * G_MPS2,
@@ -428,28 +407,32 @@ mod tests {
         ];
         let mut w = RotdCsvWriter::create(&p, LengthUnit::In).unwrap();
         let mut all = Vec::new();
-        for (i, (pair, h1, h2)) in pairs.iter().enumerate() {
+        for (i, &(pair, h1, h2)) in pairs.iter().enumerate() {
             let rows: Vec<RotdRow> = [0.0, 0.1, 1.0]
                 .iter()
-                .map(|&t| row(pair, h1, h2, t, 1.0 + i as f64))
+                .map(|&t| row(t, 1.0 + i as f64))
                 .collect();
-            w.write_rows(&rows).unwrap();
-            all.extend(rows);
+            w.write_pair(pair, h1, h2, &rows).unwrap();
+            all.extend(rows.into_iter().map(|r| (i, r)));
         }
         w.finish().unwrap();
         let text = std::fs::read_to_string(&p).unwrap();
-        assert!(text.starts_with(
-            "pair,h1,h2,damping,period_s,rotd00_psa_g,rotd50_psa_g,rotd100_psa_g,rotd100_angle_deg,gmroti50_psa_g,gm_psa_g,rotd50_sd_in,rotd100_sd_in\n\
+        assert!(
+            text.starts_with(
+                "pair,h1,h2,damping,period_s,rotd00_psa_g,rotd50_psa_g,rotd100_psa_g,rotd100_angle_deg,gmroti50_psa_g,gm_psa_g,rotd50_sd_in,rotd100_sd_in\n\
              RSN6_I-ELC,RSN6_I-ELC180,RSN6_I-ELC270,0.05,0,0.1,0.3,0.4,37,0.29,0.28,0,0\n"
-        ), "{text}");
+            ),
+            "{text}"
+        );
         let t = read(&p).unwrap();
         assert_eq!(read_from(&p, text.as_bytes()).unwrap(), t);
         assert_eq!(t.length_unit, LengthUnit::In);
         assert_eq!(t.pair_ids(), ["RSN6_I-ELC", "a,b"]);
         assert_eq!(t.components()["a,b"], ("q\"1", "two\nlines"));
         assert_eq!(t.rows.len(), all.len());
-        for (a, b) in t.rows.iter().zip(&all) {
-            assert_eq!((&a.pair, &a.h1, &a.h2), (&b.pair, &b.h1, &b.h2));
+        for (a, (i, b)) in t.rows.iter().zip(&all) {
+            assert_eq!(a.pair, *i);
+            let a = a.row;
             assert_eq!((a.damping, a.period_s), (b.damping, b.period_s));
             assert_eq!(a.rotd100_angle_deg, b.rotd100_angle_deg);
             for (x, y) in [
@@ -461,14 +444,12 @@ mod tests {
                 (a.rotd50_sd_m, b.rotd50_sd_m),
                 (a.rotd100_sd_m, b.rotd100_sd_m),
             ] {
-                assert!(
-                    near(x, y),
-                    "pair {}, T = {} s: {x} vs {y}",
-                    a.pair,
-                    a.period_s
-                );
+                assert!(near(x, y), "pair {i}, T = {} s: {x} vs {y}", a.period_s);
             }
         }
+        let by = t.rows_by_pair();
+        assert_eq!(by[1].0.h2, "two\nlines");
+        assert_eq!(by[1].1.len(), 3);
         // Sniffed by its header, through the same reader.
         match read_spectra_or_rotd(&p).unwrap() {
             SpectraInput::Pairs(s) => assert_eq!(s, t),
@@ -480,7 +461,21 @@ mod tests {
     fn spectra_of_a_measure_is_a_table_of_pseudo_spectra() {
         let t = RotdTable {
             length_unit: LengthUnit::M,
-            rows: vec![row("p", "a", "b", 0.0, 1.0), row("p", "a", "b", 0.5, 2.0)],
+            pairs: vec![PairIds {
+                pair: "p".into(),
+                h1: "a".into(),
+                h2: "b".into(),
+            }],
+            rows: vec![
+                PairRotdRow {
+                    pair: 0,
+                    row: row(0.0, 1.0),
+                },
+                PairRotdRow {
+                    pair: 0,
+                    row: row(0.5, 2.0),
+                },
+            ],
         };
         let s = t.spectra_of(PairMeasure::Gm);
         assert_eq!(s.record_ids(), ["p"]);
@@ -498,7 +493,7 @@ mod tests {
         );
         // RotD100 takes the file's SD column.
         let s = t.spectra_of(PairMeasure::RotD100);
-        assert_eq!(s.rows[1].point.sd_m, t.rows[1].rotd100_sd_m);
+        assert_eq!(s.rows[1].point.sd_m, t.rows[1].row.rotd100_sd_m);
         // The suite statistics accept them as quakespec spectra (PSV = ω·SD, PSA = ω²·SD).
         crate::stats::suite_statistics(&s).unwrap();
     }

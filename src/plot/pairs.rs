@@ -12,9 +12,9 @@ use super::chart::{Chart, palette};
 use super::psa::{Quantity, period_chart};
 use super::tripartite::Tripartite;
 use super::{Curve, Image, PlotError, PlotFormat, PlotOptions, damping_label};
-use crate::output::rotd_csv::RotdRow;
 use crate::response::coefficients::omega;
 use crate::spectra::SpectrumPoint;
+use crate::spectra::rotd::RotdRow;
 
 /// What a pair's plot titles say about it.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -75,7 +75,12 @@ fn series<T>(rows: &[T], at: impl Fn(&T) -> Option<(f64, f64)>) -> Vec<(f64, f64
 /// The PSA-against-period curves (values in m/s², as [`period_chart`] takes them): per
 /// damping H1, H2, RotD50, RotD100, in that order. Component points at dampings the
 /// pair's rows do not have are not drawn.
-pub fn rotd_curves(rows: &[RotdRow], h1: &[SpectrumPoint], h2: &[SpectrumPoint]) -> Vec<Curve> {
+pub fn rotd_curves(
+    label: &PairLabel,
+    rows: &[RotdRow],
+    h1: &[SpectrumPoint],
+    h2: &[SpectrumPoint],
+) -> Vec<Curve> {
     let ds = dampings(rows);
     let suffix = |d: f64| {
         if ds.len() > 1 {
@@ -84,9 +89,7 @@ pub fn rotd_curves(rows: &[RotdRow], h1: &[SpectrumPoint], h2: &[SpectrumPoint])
             String::new()
         }
     };
-    let (id1, id2) = rows
-        .first()
-        .map_or(("", ""), |r| (r.h1.as_str(), r.h2.as_str()));
+    let (id1, id2) = (&label.h1, &label.h2);
     let mut out = Vec::with_capacity(4 * ds.len());
     for &d in &ds {
         let comp = |pts: &[SpectrumPoint]| {
@@ -133,7 +136,8 @@ pub fn rotd50_psv_curves(rows: &[RotdRow]) -> Vec<Curve> {
 
 /// The two charts of a pair: PSA against period (axes as `opts.axes`) and RotD50 on
 /// tripartite paper (PSV and SD in `opts.length_unit`). `rows` are the pair's rotd.csv
-/// rows (SI), `h1` and `h2` its components' spectra (SI, as spectra.csv's rows).
+/// rows (SI: the measures' rows, or [`crate::output::rotd_csv::RotdTable::rows_by_pair`]'s),
+/// `h1` and `h2` its components' spectra (SI, as spectra.csv's rows).
 pub fn pair_charts(
     label: &PairLabel,
     rows: &[RotdRow],
@@ -141,7 +145,7 @@ pub fn pair_charts(
     h2: &[SpectrumPoint],
     opts: &PlotOptions,
 ) -> (Chart, Tripartite) {
-    let curves = rotd_curves(rows, h1, h2);
+    let curves = rotd_curves(label, rows, h1, h2);
     let mut chart = period_chart(
         &label.pair,
         &curves,
