@@ -17,6 +17,7 @@
 use std::collections::HashMap;
 
 use crate::response::coefficients::omega;
+use crate::spectra::rotd::RotdRow;
 use crate::spectra::{SpectraTable, SpectrumPoint};
 use crate::units::{G_MPS2, LengthUnit};
 
@@ -182,6 +183,34 @@ impl PairMeasure {
     /// Whether rotd.csv has an SD column of its own for this measure.
     pub fn has_sd_column(self) -> bool {
         matches!(self, PairMeasure::RotD50 | PairMeasure::RotD100)
+    }
+
+    /// This measure's PSA in `row` (m/s²).
+    pub fn psa_mps2(self, row: &RotdRow) -> f64 {
+        match self {
+            PairMeasure::RotD00 => row.rotd00_psa_mps2,
+            PairMeasure::RotD50 => row.rotd50_psa_mps2,
+            PairMeasure::RotD100 => row.rotd100_psa_mps2,
+            PairMeasure::GmRotI50 => row.gmroti50_psa_mps2,
+            PairMeasure::Gm => row.gm_psa_mps2,
+        }
+    }
+
+    /// This measure's SD in `row` (m): the row's own for RotD50 and RotD100, else PSA/ω²
+    /// (for each measure PSA = ω²·SD holds by definition: RotDnn and GMRotI50 are
+    /// percentiles or geometric means of peak displacements, times ω², and the geometric
+    /// mean of the components' PSA is ω² times that of their SD). 0 at T = 0, where PSA is
+    /// the peak ground acceleration.
+    pub fn sd_m(self, row: &RotdRow) -> f64 {
+        match self {
+            PairMeasure::RotD50 => row.rotd50_sd_m,
+            PairMeasure::RotD100 => row.rotd100_sd_m,
+            _ if row.period_s > 0.0 => {
+                let w = omega(row.period_s);
+                self.psa_mps2(row) / (w * w)
+            }
+            _ => 0.0,
+        }
     }
 }
 
@@ -954,6 +983,27 @@ mod tests {
             SuiteAccumulator::new(LengthUnit::M).finish(),
             Err(SuiteError::Empty)
         ));
+    }
+
+    #[test]
+    fn pair_measures_parse_and_name_rotd_csv_columns() {
+        assert_eq!(" RotD100 ".parse::<PairMeasure>(), Ok(PairMeasure::RotD100));
+        assert_eq!("GMRotI50".parse::<PairMeasure>(), Ok(PairMeasure::GmRotI50));
+        let e = "rotd84".parse::<PairMeasure>().unwrap_err();
+        assert!(e.contains("'rotd84'") && e.contains("gmroti50"), "{e}");
+        for m in PairMeasure::ALL {
+            assert_eq!(m.name().parse::<PairMeasure>(), Ok(m));
+        }
+        // Every column a suite of pairs names is one of rotd.csv's.
+        let cols = crate::output::rotd_csv::columns(LengthUnit::Ft);
+        for m in PairMeasure::ALL {
+            let of = SuiteOf::Pairs(m);
+            for &q in of.measures() {
+                let c = of.column(q, LengthUnit::Ft);
+                assert!(cols.contains(&c), "{m}: {c}");
+            }
+        }
+        assert_eq!(SuiteOf::Records.measures(), Measure::ALL);
     }
 
     #[test]
