@@ -454,6 +454,10 @@ fn slow_compute(out: &Path) -> Command {
         "--batch",
         "2",
         "--suite",
+        // Copies of one component: nothing to pair, and every finished record is carried
+        // over (a pairing run reads again a record still waiting for its partner).
+        "--pairs",
+        "none",
         "--out",
     ])
     .arg(out);

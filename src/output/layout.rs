@@ -84,6 +84,39 @@ impl RecordFile {
     }
 }
 
+/// The plots a horizontal pair can have (`compute` with pairs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PairFile {
+    /// `plots/<pair stem>.rotd.svg`: both components, RotD50 and RotD100 against period.
+    RotdSvg,
+    /// `plots/<pair stem>.rotd.png`
+    RotdPng,
+    /// `plots/<pair stem>.rotd-tripartite.svg`: RotD50 on tripartite paper.
+    RotdTripartiteSvg,
+    /// `plots/<pair stem>.rotd-tripartite.png`
+    RotdTripartitePng,
+}
+
+impl PairFile {
+    pub const ALL: [PairFile; 4] = [
+        PairFile::RotdSvg,
+        PairFile::RotdPng,
+        PairFile::RotdTripartiteSvg,
+        PairFile::RotdTripartitePng,
+    ];
+
+    /// What follows the stem; the suffixes differ from every [`RecordFile`]'s, so a pair
+    /// whose id equals a record's id cannot overwrite that record's plots.
+    fn suffix(self) -> &'static str {
+        match self {
+            PairFile::RotdSvg => ".rotd.svg",
+            PairFile::RotdPng => ".rotd.png",
+            PairFile::RotdTripartiteSvg => ".rotd-tripartite.svg",
+            PairFile::RotdTripartitePng => ".rotd-tripartite.png",
+        }
+    }
+}
+
 const RECORDS_DIR: &str = "records";
 const PLOTS_DIR: &str = "plots";
 
@@ -173,6 +206,15 @@ impl RunLayout {
         let mut name = record_stem(id).into_owned();
         name.push_str(suffix);
         self.root.join(dir).join(name)
+    }
+}
+
+impl RunLayout {
+    /// The path of one of pair `id`'s plots (stems as for records: [`record_stem`]).
+    pub fn pair_file(&self, id: &str, file: PairFile) -> PathBuf {
+        let mut name = record_stem(id).into_owned();
+        name.push_str(file.suffix());
+        self.root.join(PLOTS_DIR).join(name)
     }
 }
 

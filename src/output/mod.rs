@@ -35,7 +35,7 @@ pub mod tripartite_csv;
 use std::path::{Path, PathBuf};
 
 pub use image::{PngFile, RecordPlotFiles, SvgFile};
-pub use layout::{RecordFile, RunLayout, record_stem};
+pub use layout::{PairFile, RecordFile, RunLayout, record_stem};
 pub use problems_csv::{ProblemStatus, ProblemsCsvWriter};
 pub use records_csv::RecordsCsvWriter;
 pub use run_json::RunJson;

@@ -344,6 +344,22 @@ impl Pairer {
         }
     }
 
+    /// Whether record `id` is held waiting for its partner (it may still pair); false for a
+    /// record that paired or that the pairer has set aside for good (vertical, a copy, not
+    /// named in the pairs file).
+    pub fn holds(&self, id: &str) -> bool {
+        match &self.mode {
+            Mode::None => false,
+            Mode::Auto(state) => state.pending.values().any(|h| h.record.id == id),
+            Mode::File(state) => state
+                .slots
+                .iter()
+                .filter(|s| !s.done)
+                .flat_map(|s| s.held.iter().flatten())
+                .any(|h| h.record.id == id),
+        }
+    }
+
     /// What was never paired, each with its reason: records offered to [`Pairer::push`] that
     /// formed no pair (vertical, no partner read, a third horizontal of a station, not named
     /// in the FILE ...), in the order they were read, then the FILE's names that matched no

@@ -643,6 +643,7 @@ impl Outputs {
             input,
             source: r.source.display().to_string(),
             id: r.id.clone(),
+            waiting: false,
         });
         self.report.computed += 1;
         Ok(())
@@ -668,6 +669,7 @@ impl Outputs {
                 input,
                 source: source.to_string(),
                 id: id.clone(),
+                waiting: false,
             });
             self.report.carried_over += 1;
         }
@@ -684,6 +686,9 @@ impl Outputs {
         on: &mut dyn FnMut(RunEvent<'_>),
     ) -> Result<RunReport, RunError> {
         if let Some(ps) = self.pairs {
+            for w in &mut self.written {
+                w.waiting = ps.holds(&w.id);
+            }
             let (written, report) = ps.finish()?;
             manifest.pairs = written;
             if !report.unpaired.is_empty() {
@@ -775,13 +780,26 @@ fn carried_over(
     let mut pairs: HashMap<usize, Vec<WrittenPair>> = HashMap::new();
     let mut pair_rows = None;
     if cfg.pairs.enabled() {
-        // A record that is not in a finished pair may still pair with one not read yet, so
-        // its source is read again; and a pair is carried only with both its sources, so
-        // drop sources until every record of a carried source is in a carried pair.
+        // A record still waiting for its partner may pair with one not read yet, so its
+        // source is read again; and a pair is carried only with both its sources, so drop
+        // sources until every record of a carried source is settled: in a carried pair, or
+        // set aside for good.
         let source_of: HashMap<&str, &str> = prev
             .written
             .iter()
             .map(|w| (w.id.as_str(), w.source.as_str()))
+            .collect();
+        // Records set aside for good (verticals, copies, single components) need no partner.
+        let waiting: HashSet<&str> = prev
+            .written
+            .iter()
+            .filter(|w| w.waiting)
+            .map(|w| w.id.as_str())
+            .collect();
+        let in_pairs: HashSet<&str> = prev
+            .pairs
+            .iter()
+            .flat_map(|p| [p.h1.as_str(), p.h2.as_str()])
             .collect();
         loop {
             let kept = |id: &str| source_of.get(id).is_some_and(|s| sources.contains_key(*s));
@@ -791,8 +809,10 @@ fn carried_over(
                 .filter(|p| kept(&p.h1) && kept(&p.h2))
                 .flat_map(|p| [p.h1.as_str(), p.h2.as_str()])
                 .collect();
+            let settled =
+                |id: &str| paired.contains(id) || (!in_pairs.contains(id) && !waiting.contains(id));
             let before = sources.len();
-            sources.retain(|_, ids| ids.iter().all(|id| paired.contains(id.as_str())));
+            sources.retain(|_, ids| ids.iter().all(|id| settled(id)));
             if sources.len() == before {
                 break;
             }

@@ -87,6 +87,10 @@ pub struct Written {
     /// Its source (`file`, or `archive.zip!member`).
     pub source: String,
     pub id: String,
+    /// On a pairing run: whether the record was still waiting for its partner when the run
+    /// stopped (so `--resume` must read it again to pair it).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub waiting: bool,
 }
 
 /// One horizontal pair written to rotd.csv and pairs.csv, in output order.
@@ -173,6 +177,7 @@ pub(crate) mod tests {
                 input: 4,
                 source: "a.zip!x.AT2".into(),
                 id: "x".into(),
+                waiting: false,
             }],
             pairs: vec![],
             failed_sources: vec!["b".into()],

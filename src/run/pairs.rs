@@ -11,8 +11,8 @@ use super::manifest::WrittenPair;
 use super::rows::RecordRows;
 use crate::grid::OscillatorGrid;
 use crate::output::pair_plot_files::PairPlotFiles;
-use crate::output::pairs_csv::{PairRow, PairsCsvWriter};
-use crate::output::rotd_csv::{RotdCsvWriter, RotdRow};
+use crate::output::pairs_csv::PairsCsvWriter;
+use crate::output::rotd_csv::RotdCsvWriter;
 use crate::output::{OutputError, RecordsCsvWriter, RunLayout};
 use crate::pairs::{PairError, PairSpec, Pairer, ReadyPair, Unpaired};
 use crate::plot::PlotOptions;
@@ -152,6 +152,11 @@ impl PairStage {
         failures
     }
 
+    /// Whether record `id` still waits for its partner ([`Pairer::holds`]).
+    pub fn holds(&self, id: &str) -> bool {
+        self.pairer.holds(id)
+    }
+
     /// A pair the interrupted run finished, at this point of the order.
     pub fn carry(&mut self, p: WrittenPair) {
         self.slots.push(PairSlot::Carried(p));
@@ -196,7 +201,6 @@ impl PairStage {
             let peaks = peaks.map_err(|e| e.to_string())?;
             let m = rotd::measures(input, grid, cfg.angles, &peaks, cfg.gmroti_tmax_s)
                 .map_err(|e| e.to_string())?;
-            let rows = rotd_rows(pair, &m);
             let (Some(p1), Some(p2)) = (points.get(&pair.h1.id), points.get(&pair.h2.id)) else {
                 return Ok(m);
             };
@@ -208,7 +212,7 @@ impl PairStage {
                 station: pair.h1.meta.station.clone(),
             };
             if let Some(images) =
-                pair_plots(&label, &rows, p1, p2, plots).map_err(|e| e.to_string())?
+                pair_plots(&label, &m.rows, p1, p2, plots).map_err(|e| e.to_string())?
             {
                 PairPlotFiles(&images)
                     .write(layout, &pair.id)
@@ -240,8 +244,9 @@ impl PairStage {
                     }
                     match result {
                         Ok(m) => {
-                            self.rotd.write_rows(&rotd_rows(&pair, &m))?;
-                            self.pairs.write_rows(&pair_rows(&pair, &m))?;
+                            let (id, h1, h2) = (&pair.id, &pair.h1.id, &pair.h2.id);
+                            self.rotd.write_pair(id, h1, h2, &m.rows)?;
+                            self.pairs.write_pair(id, h1, h2, &m.summaries)?;
                             records.set_pair(&pair.h1.id, &pair.id);
                             records.set_pair(&pair.h2.id, &pair.id);
                             self.report.computed += 1;
@@ -294,44 +299,6 @@ fn failure(e: &PairError, r: &Record) -> PairFailure {
         source: r.source.display().to_string(),
         message: e.to_string(),
     }
-}
-
-fn rotd_rows(pair: &ReadyPair, m: &PairMeasures) -> Vec<RotdRow> {
-    m.rows
-        .iter()
-        .map(|r| RotdRow {
-            pair: pair.id.clone(),
-            h1: pair.h1.id.clone(),
-            h2: pair.h2.id.clone(),
-            damping: r.damping,
-            period_s: r.period_s,
-            rotd00_psa_mps2: r.rotd00_psa_mps2,
-            rotd50_psa_mps2: r.rotd50_psa_mps2,
-            rotd100_psa_mps2: r.rotd100_psa_mps2,
-            rotd100_angle_deg: r.rotd100_angle_deg,
-            gmroti50_psa_mps2: r.gmroti50_psa_mps2,
-            gm_psa_mps2: r.gm_psa_mps2,
-            rotd50_sd_m: r.rotd50_sd_m,
-            rotd100_sd_m: r.rotd100_sd_m,
-        })
-        .collect()
-}
-
-fn pair_rows(pair: &ReadyPair, m: &PairMeasures) -> Vec<PairRow> {
-    m.summaries
-        .iter()
-        .map(|s| PairRow {
-            pair: pair.id.clone(),
-            h1: pair.h1.id.clone(),
-            h2: pair.h2.id.clone(),
-            damping: s.damping,
-            gmroti50_angle_deg: s.gmroti50_angle_deg,
-            pga_rotd50_mps2: s.pga_rotd50_mps2,
-            pga_rotd100_mps2: s.pga_rotd100_mps2,
-            pgv_rotd50_mps: s.pgv_rotd50_mps,
-            pgv_rotd100_mps: s.pgv_rotd100_mps,
-        })
-        .collect()
 }
 
 /// The rows of the interrupted run's rotd.csv and pairs.csv, to copy carried pairs from.
