@@ -40,7 +40,8 @@ fn bench_cpu(c: &mut Criterion) {
 
 /// Pair-oscillator-steps per second of the pair engine, 180 angles, peaks at the samples
 /// (the target: ≥ 1e9 on the 2-core machine): the fast backend on the default pair
-/// workload (20 pairs × 8000 samples × 111 periods × 3 dampings), the reference on one pair.
+/// workload (20 pairs × 8000 samples × 111 periods × 3 dampings) and the 8 bundled real
+/// pairs ([`quakespec::bench::sample_pairs`]), the reference on one pair of each.
 fn bench_pairs(c: &mut Criterion) {
     let w = PairWorkload::default();
     let grid = w.grid();
@@ -67,6 +68,32 @@ fn bench_pairs(c: &mut Criterion) {
         one, &grid, 0.0,
     )));
     group.bench_function("reference_1x8000x111x3_180_angles", |b| {
+        b.iter(|| {
+            PairReferenceBackend
+                .compute_pairs(one, &grid, &opts, angles)
+                .unwrap()
+        })
+    });
+    // The 8 bundled real pairs: a strong-motion phase, after which peaks rarely grow.
+    let real = quakespec::bench::sample_pairs(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/records"),
+    )
+    .unwrap();
+    group.throughput(Throughput::Elements(pairs::pair_oscillator_steps(
+        &real, &grid, 0.0,
+    )));
+    group.bench_function("fast_8_sample_pairs_111x3_180_angles", |b| {
+        b.iter(|| {
+            CpuBackend
+                .compute_pairs(&real, &grid, &opts, angles)
+                .unwrap()
+        })
+    });
+    let one = &real[..1];
+    group.throughput(Throughput::Elements(pairs::pair_oscillator_steps(
+        one, &grid, 0.0,
+    )));
+    group.bench_function("reference_1_sample_pair_111x3_180_angles", |b| {
         b.iter(|| {
             PairReferenceBackend
                 .compute_pairs(one, &grid, &opts, angles)

@@ -176,6 +176,127 @@ impl PairWorkload {
     }
 }
 
+/// The bundled horizontal pairs of data/records, by file (h1 first, as the files name
+/// them); `None` as h2 marks a multi-channel file whose two horizontal channels (those whose
+/// component is not "Up") form the pair. The same pairs as the integration tests'
+/// `sample_pairs`.
+pub const SAMPLE_PAIR_FILES: [(&str, &str, Option<&str>); 8] = [
+    (
+        "A-CAT",
+        "smc/A-CAT090.AT2.smc",
+        Some("smc/A-CAT180.AT2.smc"),
+    ),
+    (
+        "RSN8883_14383980",
+        "peer_at2/RSN8883_14383980_13849360.AT2",
+        Some("peer_at2/RSN8883_14383980_13849090.AT2"),
+    ),
+    (
+        "RSN1690_NORTH151_SYL",
+        "peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2",
+        Some("peer_at2/RSN1690_NORTH151_SYL360-hor2.AT2"),
+    ),
+    (
+        "RSN6_IMPVALL.I_I-ELC",
+        "peer_at2/RSN6_IMPVALL.I_I-ELC180-hor1.AT2",
+        Some("peer_at2/RSN6_IMPVALL.I_I-ELC270-hor2.AT2"),
+    ),
+    (
+        "RSN753_LOMAP_CLS",
+        "peer_at2/RSN753_LOMAP_CLS000-hor1.AT2",
+        Some("peer_at2/RSN753_LOMAP_CLS090-hor2.AT2"),
+    ),
+    (
+        "AOM0031801241951",
+        "knet/AOM0031801241951.NS",
+        Some("knet/AOM0031801241951.EW"),
+    ),
+    (
+        "AICH040010061330",
+        "knet/AICH040010061330.NS2",
+        Some("knet/AICH040010061330.EW2"),
+    ),
+    ("CE58667", "csmip_v2/CE58667.V2", None),
+];
+
+/// Why the bundled sample pairs could not be read for a benchmark.
+#[derive(Debug, thiserror::Error)]
+pub enum SamplePairsError {
+    #[error(
+        "{path}: {reason}: give --pair-records the folder holding the bundled records (data/records of the source tree)"
+    )]
+    Unreadable { path: String, reason: String },
+    #[error("{path}: {found} horizontal channels where the sample pair {pair} needs 2")]
+    Channels {
+        path: String,
+        pair: String,
+        found: usize,
+    },
+    #[error("pair {pair}: h1 at dt = {dt1_s} s and h2 at {dt2_s} s: one time step is needed")]
+    TimeStep {
+        pair: String,
+        dt1_s: f64,
+        dt2_s: f64,
+    },
+}
+
+/// The real-record pair workload: [`SAMPLE_PAIR_FILES`] read from `records_dir` by the
+/// library's readers, each pair cut to its common length. Real records have a strong-motion
+/// phase, so after it the angles' peaks rarely grow: unlike [`PairWorkload`]'s stationary
+/// noise, the skip of the angle update applies at most steps.
+pub fn sample_pairs(records_dir: &std::path::Path) -> Result<Vec<PairInput>, SamplePairsError> {
+    use crate::record::{FileOutcome, ReadOptions, read_file};
+    let read = |rel: &str| {
+        let path = records_dir.join(rel);
+        let unreadable = |reason: String| SamplePairsError::Unreadable {
+            path: path.display().to_string(),
+            reason,
+        };
+        match read_file(&path, &ReadOptions::default()) {
+            FileOutcome::Records(r) => Ok(r),
+            FileOutcome::NotRecord { reason } => Err(unreadable(reason.to_string())),
+            FileOutcome::Failed(e) => Err(unreadable(e.to_string())),
+        }
+    };
+    SAMPLE_PAIR_FILES
+        .iter()
+        .map(|&(pair, f1, f2)| {
+            let (a, b) = match f2 {
+                Some(f2) => (read(f1)?.remove(0), read(f2)?.remove(0)),
+                None => {
+                    let mut h: Vec<Record> = read(f1)?
+                        .into_iter()
+                        .filter(|r| !r.component.as_deref().unwrap_or("").contains("Up"))
+                        .collect();
+                    if h.len() != 2 {
+                        return Err(SamplePairsError::Channels {
+                            path: records_dir.join(f1).display().to_string(),
+                            pair: pair.into(),
+                            found: h.len(),
+                        });
+                    }
+                    let b = h.pop().expect("two channels");
+                    (h.pop().expect("two channels"), b)
+                }
+            };
+            if a.dt_s != b.dt_s {
+                return Err(SamplePairsError::TimeStep {
+                    pair: pair.into(),
+                    dt1_s: a.dt_s,
+                    dt2_s: b.dt_s,
+                });
+            }
+            let n = a.npts().min(b.npts());
+            Ok(PairInput {
+                id: pair.into(),
+                dt_s: a.dt_s,
+                h1_mps2: a.accel_mps2[..n].to_vec(),
+                h2_mps2: b.accel_mps2[..n].to_vec(),
+            })
+        })
+        .collect()
+}
+
 /// Time the pair `backend` on `pairs` (exact method, no tail, peaks read as `peaks` says):
 /// the best of `repeats` runs. Its figure counts pair-oscillator-steps
 /// ([`pairs::pair_oscillator_steps`]).
