@@ -43,6 +43,10 @@ pub struct BenchArgs {
     /// Where --pairs reads peaks: samples, peer or exact.
     #[arg(long, default_value = "samples")]
     pub peaks: PeakMode,
+    /// Folder of the bundled records: --pairs measures its 8 horizontal pairs too (real
+    /// records, where the angle update is rarer than in stationary noise); "none" skips them.
+    #[arg(long, default_value = "data/records")]
+    pub pair_records: std::path::PathBuf,
 }
 
 pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
@@ -113,14 +117,13 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
     Ok(Outcome::AllGood)
 }
 
-/// `quakespec bench --pairs`.
+/// `quakespec bench --pairs`: the synthetic pair workload, then the bundled real pairs.
 fn run_pairs(args: &BenchArgs) -> anyhow::Result<Outcome> {
     let w = bench::PairWorkload {
         pairs: args.records,
         samples: args.samples,
         ..bench::PairWorkload::default()
     };
-    let pairs = w.pairs();
     let grid = w.grid();
     let angles = Angles { n: args.angles };
     println!(
@@ -132,10 +135,36 @@ fn run_pairs(args: &BenchArgs) -> anyhow::Result<Outcome> {
         angles.n,
         args.peaks
     );
+    time_pairs(args, &w.pairs(), &grid, angles, 50)?;
+    if args.pair_records.as_os_str() != "none" {
+        let real = bench::sample_pairs(&args.pair_records)
+            .context("reading the bundled sample pairs (give --pair-records none to skip them)")?;
+        println!(
+            "real pairs: the {} bundled sample pairs ({} samples in all), same grid and angles",
+            real.len(),
+            real.iter().map(|p| p.npts()).sum::<usize>()
+        );
+        time_pairs(args, &real, &grid, angles, real.len())?;
+    }
+    Ok(Outcome::AllGood)
+}
+
+/// Every backend of --backend on `pairs`, side by side; the reference on one pair in
+/// `reference_one_in` (at least one): it is slow.
+fn time_pairs(
+    args: &BenchArgs,
+    pairs: &[quakespec::response::pairs::PairInput],
+    grid: &quakespec::grid::OscillatorGrid,
+    angles: Angles,
+    reference_one_in: usize,
+) -> anyhow::Result<()> {
     let mut figures: Vec<(Figure, String)> = Vec::new();
     for name in args.backend.split(',').map(str::trim) {
         let (backend, subset): (&dyn PairBackend, usize) = match name {
-            "reference" => (&PairReferenceBackend, pairs.len().div_ceil(50)),
+            "reference" => (
+                &PairReferenceBackend,
+                pairs.len().div_ceil(reference_one_in),
+            ),
             "cpu" => (&CpuBackend, pairs.len()),
             other => anyhow::bail!("--backend '{other}' with --pairs: measure reference or cpu"),
         };
@@ -143,7 +172,7 @@ fn run_pairs(args: &BenchArgs) -> anyhow::Result<Outcome> {
             name,
             backend,
             &pairs[..subset],
-            &grid,
+            grid,
             args.peaks,
             angles,
             args.repeats,
@@ -168,5 +197,19 @@ fn run_pairs(args: &BenchArgs) -> anyhow::Result<Outcome> {
             c.0.steps_per_s() / r.0.steps_per_s()
         );
     }
-    Ok(Outcome::AllGood)
+    if figures.iter().any(|(f, _)| f.label == "cpu") && args.peaks != PeakMode::Exact {
+        let opts = quakespec::response::ResponseOptions {
+            peaks: args.peaks,
+            ..Default::default()
+        };
+        let h = quakespec::response::pairs::cpu::hit_counts(pairs, grid, &opts, angles)?;
+        let pct = |k: u64| 100.0 * k as f64 / h.lane_steps.max(1) as f64;
+        println!(
+            "cpu angle update at {:.2} % of {} lane-steps (r above the smallest peak); a peak raised at {:.2} %",
+            pct(h.updates),
+            h.lane_steps,
+            pct(h.raises)
+        );
+    }
+    Ok(())
 }

@@ -9,17 +9,22 @@
 //!
 //! The skip is exact, not an approximation (issue 10): |u_θ| = |u1 cos θ + u2 sin θ| ≤
 //! r = √(u1² + u2²) by Cauchy–Schwarz, so at a step where r ≤ m = min over angles of the
-//! running peaks no angle's peak can change. Each lane keeps m² and compares r² with it;
-//! the angle update runs for the lanes above it only, and there scans only the chunks of
-//! angles whose own bound says they can grow ([`raise_angles`]).
+//! running peaks no angle's peak can change. Each lane keeps m² (lowered by 1e-12 against
+//! the squares' roundings) and the block compares r² with it in one vector compare into a
+//! bit mask; only the lanes above it take the angle update, and there every angle is
+//! evaluated with the same expression as the reference ([`raise_all`], branch-free and
+//! vectorized across angles), so the peaks are the reference's by construction.
 //!
-//! Cost, measured on `bench::PairWorkload` (independent broadband components, 180
-//! angles, samples): r exceeds m at 26.5 % of the lane-steps, a peak really grows at 13 %,
-//! and a hit scans 6 of the 23 chunks. The angle update dominates (97 % of the time), so
-//! this backend is ~5–7× the reference, not the issue's 1e9 pair-oscillator-steps/s: that
-//! needs a tighter first test (an inscribed ellipse of the peaks' hull instead of their
-//! inscribed circle) and an update that finds the one arc of angles a step raises
-//! without testing every chunk.
+//! Cost, measured on `bench::PairWorkload` (independent broadband components, 180 angles,
+//! samples): r exceeds m at 26 % of the lane-steps and a peak really grows at 13 %; on the
+//! 8 bundled real pairs 21 % and 8.6 %. The update (23 vectors of 8 angles) dominates. A
+//! walk from the angle nearest φ = atan2(u2, u1), outward until r |cos(θ − φ)| cannot beat
+//! the smallest peak, was tried and measured slower (54 angles evaluated per update, scalar
+//! and branchy): the smallest peak is far below most angles' peaks, so the walk rarely
+//! stops early. What would pay: a tighter first test than the inscribed circle (an
+//! inscribed ellipse of the peaks' polygon, valid for as long as one likes since peaks
+//! only grow), and chunk bounds max(|u_θa|, |u_θb|) at a chunk's ends (valid where φ is
+//! not inside the chunk) to update only the chunks that can grow.
 
 use std::borrow::Cow;
 use std::collections::HashMap;
@@ -34,68 +39,36 @@ use crate::grid::OscillatorGrid;
 use crate::response::cpu::{CpuBackend, LANES, madd, simd_level};
 use crate::response::{PeakMode, ResponseError, ResponseOptions, coefficients};
 
-/// Angles are processed in chunks of this many consecutive ones (one AVX-512 register of
-/// f64, two AVX2): the angle table is padded to a multiple of it by repeating angle 0 (as
-/// 180°, the same line), whose peak is then held twice (harmless: a repeated value changes
-/// neither a maximum nor a minimum).
+/// Angles are updated in chunks of this many consecutive ones (one AVX-512 register of
+/// f64, two AVX2).
 const ANGLE_CHUNK: usize = 8;
 
-/// The most chunks of angles the fast backend takes: 1024 angles (a step of 0.18°); more
-/// go to the reference ([`CpuBackend`] refuses them).
-const MAX_CHUNKS: usize = 128;
+/// The most angles the fast backend takes: 1024 (a step of 0.18°); more go to the
+/// reference ([`CpuBackend`] refuses them).
+const MAX_ANGLES: usize = 1024;
 
-/// cos θ and sin θ of every angle, padded to a multiple of [`ANGLE_CHUNK`]; and per chunk
-/// its centre θc and a bound on how far its angles are from it: every θ of chunk k is
-/// within δ_k of θc_k (mod 180°).
+/// cos θ_i and sin θ_i of every angle, padded with zeros to a multiple of [`ANGLE_CHUNK`]:
+/// a padding angle's value is 0 and its peak is kept at +∞, so it changes no peak and no
+/// minimum.
 struct AngleTable {
     n: usize,
-    cos: Vec<f64>,
-    sin: Vec<f64>,
-    /// cos θc and sin θc per chunk.
-    centre_cos: Vec<f64>,
-    centre_sin: Vec<f64>,
-    /// sin δ per chunk (1 when δ ≥ 90°), raised by a few roundings' worth so the bound of
-    /// [`raise_angles`] holds for computed values too.
-    spread: Vec<f64>,
+    pcos: Vec<f64>,
+    psin: Vec<f64>,
 }
 
 impl AngleTable {
     fn new(angles: Angles) -> Self {
         let cs = angles.cos_sin();
-        let n = cs.len();
-        let padded = n.div_ceil(ANGLE_CHUNK) * ANGLE_CHUNK;
-        let at = |i: usize| cs[if i < n { i } else { 0 }];
-        let deg = |i: usize| if i < n { angles.deg(i) } else { 180.0 };
-        let (mut centre_cos, mut centre_sin, mut spread) = (vec![], vec![], vec![]);
-        for k in 0..padded / ANGLE_CHUNK {
-            let lo = deg(k * ANGLE_CHUNK);
-            let hi = deg(k * ANGLE_CHUNK + ANGLE_CHUNK - 1);
-            let centre = ((lo + hi) / 2.0).to_radians();
-            let half = ((hi - lo) / 2.0).to_radians();
-            centre_cos.push(centre.cos());
-            centre_sin.push(centre.sin());
-            spread.push(if half >= std::f64::consts::FRAC_PI_2 {
-                1.0
-            } else {
-                half.sin() + 1e-12
-            });
-        }
+        let padded = cs.len().div_ceil(ANGLE_CHUNK) * ANGLE_CHUNK;
         AngleTable {
-            n,
-            cos: (0..padded).map(|i| at(i).0).collect(),
-            sin: (0..padded).map(|i| at(i).1).collect(),
-            centre_cos,
-            centre_sin,
-            spread,
+            n: cs.len(),
+            pcos: (0..padded)
+                .map(|i| cs.get(i).map_or(0.0, |p| p.0))
+                .collect(),
+            psin: (0..padded)
+                .map(|i| cs.get(i).map_or(0.0, |p| p.1))
+                .collect(),
         }
-    }
-
-    fn padded(&self) -> usize {
-        self.cos.len()
-    }
-
-    fn chunks(&self) -> usize {
-        self.centre_cos.len()
     }
 }
 
@@ -165,84 +138,94 @@ fn blocks(grid: &OscillatorGrid, dt_s: f64, peaks: PeakMode) -> Vec<PairBlock> {
     out
 }
 
-/// Lane `l`'s angle update at a step where r exceeds its smallest peak: every angle's peak
-/// raised to |x cos θ + y sin θ| where larger; `chunk_min` holds the lane's smallest peak
-/// per chunk and is kept; returns the new smallest peak over all angles.
-///
-/// A chunk is scanned only where its angles can grow. With p = u·e(θc) and
-/// q = u·e(θc + 90°), u_θ = p cos(θ − θc) + q sin(θ − θc), so for |θ − θc| ≤ δ,
-/// |u_θ| ≤ |p| + |q| sin δ: where that is at most the chunk's smallest peak, no peak of the
-/// chunk changes (exact, like the test on r). The angles a step raises form one arc (the
-/// directions that separate u from the hull of the past ±states, whose support function
-/// the peaks are), so a step scans one or two chunks, not all.
+/// Every angle's peak raised to |x cos θ + y sin θ| where larger (`peaks` padded as
+/// [`AngleTable::pcos`]), in chunks of [`ANGLE_CHUNK`] angles that vectorize: returns the
+/// new smallest peak and whether any peak grew (the latter computed only where `COUNT`).
 #[inline(always)]
-fn raise_angles<const FMA: bool>(
+fn raise_all<const FMA: bool, const COUNT: bool>(
     peaks: &mut [f64],
-    chunk_min: &mut [f64],
     t: &AngleTable,
     x: f64,
     y: f64,
-) -> f64 {
-    // The chunks' bounds first, in a loop of its own that vectorizes across chunks.
-    let nc = t.chunks();
-    let mut grows = [false; MAX_CHUNKS];
-    for k in 0..nc {
-        let p = madd::<FMA>(x, t.centre_cos[k], y * t.centre_sin[k]).abs();
-        let q = madd::<FMA>(y, t.centre_cos[k], -(x * t.centre_sin[k])).abs();
-        let bound = madd::<FMA>(q, t.spread[k], p * (1.0 + 1e-12));
-        grows[k] = bound > chunk_min[k];
-    }
-    let mut smallest = f64::INFINITY;
-    for k in 0..nc {
-        if grows[k] {
-            let at = k * ANGLE_CHUNK;
-            let (p, c, s) = (
-                &mut peaks[at..at + ANGLE_CHUNK],
-                &t.cos[at..at + ANGLE_CHUNK],
-                &t.sin[at..at + ANGLE_CHUNK],
-            );
-            let mut m = f64::INFINITY;
-            for q in 0..ANGLE_CHUNK {
-                let val = madd::<FMA>(x, c[q], y * s[q]).abs();
-                // Selects, not f64::max/min: their NaN rules block vectorization.
-                let np = if val > p[q] { val } else { p[q] };
-                p[q] = np;
-                m = if np < m { np } else { m };
-            }
-            chunk_min[k] = m;
+) -> (f64, bool) {
+    const C: usize = ANGLE_CHUNK;
+    let mut m = [f64::INFINITY; C];
+    let mut grew = [false; C];
+    // Fixed-size chunks (array references): the form LLVM turns into one vector
+    // instruction per operation; over slices it stays scalar.
+    for k in 0..peaks.len() / C {
+        let p: &mut [f64; C] = (&mut peaks[k * C..k * C + C]).try_into().expect("a chunk");
+        let c: &[f64; C] = t.pcos[k * C..k * C + C].try_into().expect("a chunk");
+        let s: &[f64; C] = t.psin[k * C..k * C + C].try_into().expect("a chunk");
+        let mut v = [0.0_f64; C];
+        for q in 0..C {
+            v[q] = madd::<FMA>(x, c[q], y * s[q]).abs();
         }
-        smallest = if chunk_min[k] < smallest {
-            chunk_min[k]
-        } else {
-            smallest
-        };
+        if COUNT {
+            for q in 0..C {
+                grew[q] |= v[q] > p[q];
+            }
+        }
+        // Selects, not f64::max/min: their NaN rules block vectorization.
+        for q in 0..C {
+            p[q] = if v[q] > p[q] { v[q] } else { p[q] };
+        }
+        for q in 0..C {
+            m[q] = if p[q] < m[q] { p[q] } else { m[q] };
+        }
     }
-    smallest
+    let least = m
+        .iter()
+        .fold(f64::INFINITY, |a, &b| if b < a { b } else { a });
+    (least, grew.iter().any(|&g| g))
 }
 
-/// The time loop over one block: per lane, the peaks at every (padded) angle,
-/// `out[l * padded + angle]`.
+/// Lane-steps of a block's time loop, and how many of them took the angle update (r above
+/// the smallest peak) and really raised a peak: what makes a workload's cost.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct HitCounts {
+    pub lane_steps: u64,
+    pub updates: u64,
+    pub raises: u64,
+}
+
+impl std::ops::AddAssign for HitCounts {
+    fn add_assign(&mut self, o: Self) {
+        self.lane_steps += o.lane_steps;
+        self.updates += o.updates;
+        self.raises += o.raises;
+    }
+}
+
+/// The time loop over one block: per lane, the peaks at every angle, `out[l * n + angle]`,
+/// and the block's [`HitCounts`].
 ///
 /// Per lane and component the arithmetic is the single-component backend's recurrence
 /// (the input terms formed off the u, v dependency chain, multiply-adds fused where the CPU
-/// has FMA), so the states equal the reference's to rounding.
+/// has FMA), so the states equal the reference's to rounding. The lanes' test of r against
+/// their smallest peak is one compare across the block into a bit mask (no branch per
+/// lane, whose outcome is random at a quarter of the lane-steps); only the lanes above it
+/// take the angle update.
 #[inline(always)]
-fn run_block_generic<const FMA: bool>(
+fn run_block_generic<const FMA: bool, const COUNT: bool>(
     b: &PairBlock,
     h1: &[f64],
     h2: &[f64],
     t: &AngleTable,
-) -> Vec<f64> {
-    let np = t.padded();
+) -> (Vec<f64>, HitCounts) {
+    let n = t.n;
+    let np = t.pcos.len();
     let mut peaks = vec![0.0_f64; LANES * np];
+    for l in 0..LANES {
+        peaks[l * np + n..(l + 1) * np].fill(f64::INFINITY);
+    }
     let (mut u1, mut v1) = ([0.0_f64; LANES], [0.0_f64; LANES]);
     let (mut u2, mut v2) = ([0.0_f64; LANES], [0.0_f64; LANES]);
-    // Per lane, the square of the smallest running peak over angles, and the smallest per
-    // chunk of angles.
+    // Per lane, the square of the smallest running peak over angles, lowered by 1e-12 so
+    // that r² > min2 holds wherever r exceeds that peak despite the squares' roundings.
     let mut min2 = [0.0_f64; LANES];
-    let nc = t.chunks();
-    let mut chunk_min = vec![0.0_f64; LANES * nc];
     let ns = b.ns;
+    let mut counts = HitCounts::default();
     for k in 0..h1.len().saturating_sub(1) {
         for j in 0..ns {
             let p0 = substep_accel(h1[k], h1[k + 1], j, ns);
@@ -265,68 +248,86 @@ fn run_block_generic<const FMA: bool>(
                 v2[l] = nv2;
                 r2[l] = madd::<FMA>(nu1, nu1, nu2 * nu2);
             }
-            let mut any = false;
+            let mut mask = 0_u32;
             for l in 0..LANES {
-                any |= r2[l] > min2[l];
+                mask |= ((r2[l] > min2[l]) as u32) << l;
             }
-            if any {
-                for l in 0..LANES {
-                    if r2[l] > min2[l] {
-                        let m = raise_angles::<FMA>(
-                            &mut peaks[l * np..(l + 1) * np],
-                            &mut chunk_min[l * nc..(l + 1) * nc],
-                            t,
-                            u1[l],
-                            u2[l],
-                        );
-                        min2[l] = m * m;
-                    }
+            if COUNT {
+                counts.updates += mask.count_ones() as u64;
+            }
+            while mask != 0 {
+                let l = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let (m, raised) =
+                    raise_all::<FMA, COUNT>(&mut peaks[l * np..(l + 1) * np], t, u1[l], u2[l]);
+                if COUNT {
+                    counts.raises += raised as u64;
                 }
+                min2[l] = (m * m) * (1.0 - 1e-12);
             }
         }
     }
-    peaks
+    let live = b.index.iter().filter(|i| i.is_some()).count() as u64;
+    counts.lane_steps = live * h1.len().saturating_sub(1) as u64 * ns as u64;
+    (peaks, counts)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,fma")]
-fn run_block_avx512(b: &PairBlock, h1: &[f64], h2: &[f64], t: &AngleTable) -> Vec<f64> {
-    run_block_generic::<true>(b, h1, h2, t)
+fn run_block_avx512<const COUNT: bool>(
+    b: &PairBlock,
+    h1: &[f64],
+    h2: &[f64],
+    t: &AngleTable,
+) -> (Vec<f64>, HitCounts) {
+    run_block_generic::<true, COUNT>(b, h1, h2, t)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn run_block_avx2(b: &PairBlock, h1: &[f64], h2: &[f64], t: &AngleTable) -> Vec<f64> {
-    run_block_generic::<true>(b, h1, h2, t)
+fn run_block_avx2<const COUNT: bool>(
+    b: &PairBlock,
+    h1: &[f64],
+    h2: &[f64],
+    t: &AngleTable,
+) -> (Vec<f64>, HitCounts) {
+    run_block_generic::<true, COUNT>(b, h1, h2, t)
 }
 
-fn run_block(b: &PairBlock, h1: &[f64], h2: &[f64], t: &AngleTable) -> Vec<f64> {
+fn run_block<const COUNT: bool>(
+    b: &PairBlock,
+    h1: &[f64],
+    h2: &[f64],
+    t: &AngleTable,
+) -> (Vec<f64>, HitCounts) {
     #[cfg(target_arch = "x86_64")]
     {
         let fma = std::arch::is_x86_feature_detected!("fma");
         if fma && std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU has AVX-512F and FMA (checked just above).
-            return unsafe { run_block_avx512(b, h1, h2, t) };
+            return unsafe { run_block_avx512::<COUNT>(b, h1, h2, t) };
         }
         if fma && std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2 and FMA (checked just above).
-            return unsafe { run_block_avx2(b, h1, h2, t) };
+            return unsafe { run_block_avx2::<COUNT>(b, h1, h2, t) };
         }
     }
-    run_block_generic::<false>(b, h1, h2, t)
+    run_block_generic::<false, COUNT>(b, h1, h2, t)
 }
 
 /// A pair's excitation and the blocks of its time step; or why it cannot be computed.
 type Prepared<'a> = Result<(Cow<'a, [f64]>, Cow<'a, [f64]>, Arc<Vec<PairBlock>>), ResponseError>;
 
 /// Pair peaks for a batch (exact method; `samples` and `peer`): rayon over every
-/// (pair, block), so a batch of one pair still uses every thread.
+/// (pair, block), so a batch of one pair still uses every thread. With the batch's
+/// [`HitCounts`], summed.
 fn pair_batch(
     pairs: &[PairInput],
     grid: &OscillatorGrid,
     opts: &ResponseOptions,
     angles: Angles,
-) -> Vec<Result<PairPeaks, ResponseError>> {
+    count: bool,
+) -> (Vec<Result<PairPeaks, ResponseError>>, HitCounts) {
     let table = AngleTable::new(angles);
     let n = table.n;
     // Coefficients depend on dt only: build each distinct dt's blocks once.
@@ -352,13 +353,18 @@ fn pair_batch(
         .filter_map(|(pi, p)| p.as_ref().ok().map(|(_, _, bs)| (pi, bs.len())))
         .flat_map(|(pi, nb)| (0..nb).map(move |bi| (pi, bi)))
         .collect();
-    let results: Vec<(usize, usize, Vec<f64>)> = tasks
+    let results: Vec<(usize, usize, (Vec<f64>, HitCounts))> = tasks
         .par_iter()
         .map(|&(pi, bi)| {
             let Ok((h1, h2, bs)) = &prepared[pi] else {
                 unreachable!("tasks are made for prepared pairs only")
             };
-            (pi, bi, run_block(&bs[bi], h1, h2, &table))
+            let out = if count {
+                run_block::<true>(&bs[bi], h1, h2, &table)
+            } else {
+                run_block::<false>(&bs[bi], h1, h2, &table)
+            };
+            (pi, bi, out)
         })
         .collect();
     let has_rigid = grid.periods_s.contains(&0.0);
@@ -379,8 +385,10 @@ fn pair_batch(
             Ok(PairPeaks { n_angles: n, sd_m })
         })
         .collect();
-    let np = table.padded();
-    for (pi, bi, peaks) in results {
+    let np = table.pcos.len();
+    let mut counts = HitCounts::default();
+    for (pi, bi, (peaks, c)) in results {
+        counts += c;
         let Ok((_, _, bs)) = &prepared[pi] else {
             unreachable!("results are for prepared pairs only")
         };
@@ -393,7 +401,35 @@ fn pair_batch(
             }
         }
     }
-    out
+    (out, counts)
+}
+
+/// How often the fast backend's angle update runs on `pairs` (`samples` or `peer`; the
+/// pairs' peaks computed and dropped): for `quakespec bench --pairs`, which reports it
+/// beside the speed, since the update's frequency is what a workload's cost depends on.
+pub fn hit_counts(
+    pairs: &[PairInput],
+    grid: &OscillatorGrid,
+    opts: &ResponseOptions,
+    angles: Angles,
+) -> Result<HitCounts, ResponseError> {
+    check_request(opts, angles, "cpu pair")?;
+    if opts.peaks == PeakMode::Exact {
+        return Err(ResponseError::Unsupported(
+            "hit counts are kept for --peaks samples and peer only".into(),
+        ));
+    }
+    if angles.n as usize > MAX_ANGLES {
+        return Err(too_many_angles(angles));
+    }
+    Ok(pair_batch(pairs, grid, opts, angles, true).1)
+}
+
+fn too_many_angles(angles: Angles) -> ResponseError {
+    ResponseError::Unsupported(format!(
+        "--angles {}: the cpu pair backend takes at most {} angles: give fewer",
+        angles.n, MAX_ANGLES
+    ))
 }
 
 /// `--peaks exact` for one oscillator: the reference's recurrence (so the states are the
@@ -492,17 +528,13 @@ impl PairBackend for CpuBackend {
         angles: Angles,
     ) -> Result<Vec<Result<PairPeaks, ResponseError>>, ResponseError> {
         check_request(opts, angles, "cpu pair")?;
-        if angles.n as usize > MAX_CHUNKS * ANGLE_CHUNK {
-            return Err(ResponseError::Unsupported(format!(
-                "--angles {}: the cpu pair backend takes at most {} angles: give fewer",
-                angles.n,
-                MAX_CHUNKS * ANGLE_CHUNK
-            )));
+        if angles.n as usize > MAX_ANGLES {
+            return Err(too_many_angles(angles));
         }
         if opts.peaks == PeakMode::Exact {
             return Ok(exact_batch(pairs, grid, opts, angles));
         }
-        Ok(pair_batch(pairs, grid, opts, angles))
+        Ok(pair_batch(pairs, grid, opts, angles, false).0)
     }
 }
 
@@ -579,6 +611,30 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The hit counts `quakespec bench --pairs` prints: one lane-step per (pair, T > 0
+    /// oscillator, sub-step), so samples counts the pair-oscillator-steps of the grid less
+    /// its rigid oscillators and peer more; no raise without an update.
+    #[test]
+    fn hit_counts_count_lane_steps() {
+        let grid = OscillatorGrid::new(vec![0.0, 0.01, 0.1, 1.0], vec![0.05, 0.2]).unwrap();
+        let flexible = OscillatorGrid::new(vec![0.01, 0.1, 1.0], vec![0.05, 0.2]).unwrap();
+        let pairs = synthetic_pairs();
+        let angles = Angles::default();
+        let at = |peaks| ResponseOptions {
+            peaks,
+            ..Default::default()
+        };
+        let s = hit_counts(&pairs, &grid, &at(PeakMode::Samples), angles).unwrap();
+        assert_eq!(
+            s.lane_steps,
+            super::super::pair_oscillator_steps(&pairs, &flexible, 0.0)
+        );
+        assert!(s.raises <= s.updates && s.updates <= s.lane_steps, "{s:?}");
+        let p = hit_counts(&pairs, &grid, &at(PeakMode::Peer), angles).unwrap();
+        assert!(p.lane_steps > s.lane_steps, "{p:?} vs {s:?}");
+        assert!(p.raises <= p.updates && p.updates <= p.lane_steps, "{p:?}");
     }
 
     /// A pair that cannot be computed fails alone; the batch's others are computed.
