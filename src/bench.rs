@@ -8,8 +8,8 @@ use std::time::{Duration, Instant};
 use crate::grid::{NGA_WEST2_PERIODS_S, OscillatorGrid};
 use crate::record::{Format, Record, RecordMeta};
 use crate::response::gpu::{AdapterSummary, GpuBackend, Precision};
-use crate::response::pairs::PairInput;
-use crate::response::{self, Backend, ResponseError, ResponseOptions};
+use crate::response::pairs::{self, Angles, PairBackend, PairInput};
+use crate::response::{self, Backend, PeakMode, ResponseError, ResponseOptions};
 
 /// The standard workload's size: 100 records × 8000 samples × 111 periods × 3 dampings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -58,28 +58,6 @@ impl Workload {
                     accel_mps2,
                     meta: RecordMeta::default(),
                 }
-            })
-            .collect()
-    }
-
-    /// The pair workload of `quakespec bench --pairs`: `records` pairs of `samples` at
-    /// `dt_s`, h1 the record of [`Workload::records`] and h2 the same sines at other phases
-    /// (so the motion is not polarized along one angle, and the shortcut of the pair
-    /// kernels does what it does on real pairs).
-    pub fn pairs(&self) -> Vec<PairInput> {
-        let h2 = Workload {
-            records: 2 * self.records,
-            ..*self
-        }
-        .records();
-        self.records()
-            .into_iter()
-            .zip(h2.into_iter().skip(self.records))
-            .map(|(h1, h2)| PairInput {
-                id: h1.id.clone(),
-                dt_s: self.dt_s,
-                h1_mps2: h1.accel_mps2,
-                h2_mps2: h2.accel_mps2,
             })
             .collect()
     }
@@ -154,86 +132,199 @@ pub fn wide_grid() -> OscillatorGrid {
     OscillatorGrid::new(periods, vec![0.005, 0.05, 0.3]).expect("static grid is valid")
 }
 
-/// The horizontal pairs bundled in data/records (paths relative to it, h1 then h2), for
-/// the pair backends' parity tests: PEER AT2 (NGA-West2 and older names), SMC and K-NET.
-pub const SAMPLE_PAIRS: &[(&str, &str, &str)] = &[
+/// The pair workload of `quakespec bench --pairs`: pairs of [`broadband_record`]s (two
+/// seeds per pair, so the components are independent and the motion turns through every
+/// direction, as recorded pairs do), 8000 samples at 0.01 s, on the standard grid
+/// (111 periods × 3 dampings). Unlike the single-component workload the content matters
+/// here: the angle loop runs only at the steps where some angle's peak can grow, and how
+/// often that is depends on the motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairWorkload {
+    pub pairs: usize,
+    pub samples: usize,
+    pub dt_s: f64,
+}
+
+impl Default for PairWorkload {
+    fn default() -> Self {
+        PairWorkload {
+            pairs: 20,
+            samples: 8000,
+            dt_s: 0.01,
+        }
+    }
+}
+
+impl PairWorkload {
+    pub fn pairs(&self) -> Vec<PairInput> {
+        (0..self.pairs)
+            .map(|i| {
+                let id = format!("benchpair{i:04}");
+                let seed = 2 * i as u64 + 1;
+                PairInput {
+                    dt_s: self.dt_s,
+                    h1_mps2: broadband_record(&id, self.samples, self.dt_s, seed).accel_mps2,
+                    h2_mps2: broadband_record(&id, self.samples, self.dt_s, seed + 1).accel_mps2,
+                    id,
+                }
+            })
+            .collect()
+    }
+
+    pub fn grid(&self) -> OscillatorGrid {
+        Workload::default().grid()
+    }
+}
+
+/// The bundled horizontal pairs of data/records, by file (h1 first, as the files name
+/// them); `None` as h2 marks a multi-channel file whose two horizontal channels (those whose
+/// component is not "Up") form the pair. The same pairs as the integration tests'
+/// `sample_pairs`.
+pub const SAMPLE_PAIR_FILES: [(&str, &str, Option<&str>); 8] = [
     (
-        "RSN6_IMPVALL.I_I-ELC",
-        "peer_at2/RSN6_IMPVALL.I_I-ELC180-hor1.AT2",
-        "peer_at2/RSN6_IMPVALL.I_I-ELC270-hor2.AT2",
+        "A-CAT",
+        "smc/A-CAT090.AT2.smc",
+        Some("smc/A-CAT180.AT2.smc"),
     ),
     (
-        "RSN753_LOMAP_CLS",
-        "peer_at2/RSN753_LOMAP_CLS000-hor1.AT2",
-        "peer_at2/RSN753_LOMAP_CLS090-hor2.AT2",
+        "RSN8883_14383980",
+        "peer_at2/RSN8883_14383980_13849360.AT2",
+        Some("peer_at2/RSN8883_14383980_13849090.AT2"),
     ),
     (
         "RSN1690_NORTH151_SYL",
         "peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2",
-        "peer_at2/RSN1690_NORTH151_SYL360-hor2.AT2",
+        Some("peer_at2/RSN1690_NORTH151_SYL360-hor2.AT2"),
     ),
     (
-        "RSN8883_14383980",
-        "peer_at2/RSN8883_14383980_13849090.AT2",
-        "peer_at2/RSN8883_14383980_13849360.AT2",
+        "RSN6_IMPVALL.I_I-ELC",
+        "peer_at2/RSN6_IMPVALL.I_I-ELC180-hor1.AT2",
+        Some("peer_at2/RSN6_IMPVALL.I_I-ELC270-hor2.AT2"),
     ),
-    ("A-CAT", "smc/A-CAT090.AT2.smc", "smc/A-CAT180.AT2.smc"),
+    (
+        "RSN753_LOMAP_CLS",
+        "peer_at2/RSN753_LOMAP_CLS000-hor1.AT2",
+        Some("peer_at2/RSN753_LOMAP_CLS090-hor2.AT2"),
+    ),
     (
         "AOM0031801241951",
         "knet/AOM0031801241951.NS",
-        "knet/AOM0031801241951.EW",
+        Some("knet/AOM0031801241951.EW"),
     ),
     (
         "AICH040010061330",
         "knet/AICH040010061330.NS2",
-        "knet/AICH040010061330.EW2",
+        Some("knet/AICH040010061330.EW2"),
     ),
+    ("CE58667", "csmip_v2/CE58667.V2", None),
 ];
 
-/// Two records as a pair: both at one step, cut to their common length (what the pairing
-/// does for a run; for tests and benchmarks that build pairs themselves).
-pub fn pair_input(id: &str, h1: &Record, h2: &Record) -> Result<PairInput, ResponseError> {
-    if h1.dt_s != h2.dt_s {
-        return Err(ResponseError::Unsupported(format!(
-            "pair {id}: {} has dt = {} s and {} dt = {} s",
-            h1.id, h1.dt_s, h2.id, h2.dt_s
-        )));
-    }
-    let n = h1.npts().min(h2.npts());
-    Ok(PairInput {
-        id: id.to_string(),
-        dt_s: h1.dt_s,
-        h1_mps2: h1.accel_mps2[..n].to_vec(),
-        h2_mps2: h2.accel_mps2[..n].to_vec(),
-    })
+/// Why the bundled sample pairs could not be read for a benchmark.
+#[derive(Debug, thiserror::Error)]
+pub enum SamplePairsError {
+    #[error(
+        "{path}: {reason}: give --pair-records the folder holding the bundled records (data/records of the source tree)"
+    )]
+    Unreadable { path: String, reason: String },
+    #[error("{path}: {found} horizontal channels where the sample pair {pair} needs 2")]
+    Channels {
+        path: String,
+        pair: String,
+        found: usize,
+    },
+    #[error("pair {pair}: h1 at dt = {dt1_s} s and h2 at {dt2_s} s: one time step is needed")]
+    TimeStep {
+        pair: String,
+        dt1_s: f64,
+        dt2_s: f64,
+    },
 }
 
-/// Four broadband pairs of mixed time steps and lengths, as [`mixed_records`] (h1 those
-/// records, h2 independent noise of the same kind): one GPU batch holds spans of different
-/// lengths and per-pair coefficients.
-pub fn mixed_pairs() -> Vec<PairInput> {
-    mixed_records()
+/// The real-record pair workload: [`SAMPLE_PAIR_FILES`] read from `records_dir` by the
+/// library's readers, each pair cut to its common length. Real records have a strong-motion
+/// phase, so after it the angles' peaks rarely grow: unlike [`PairWorkload`]'s stationary
+/// noise, the skip of the angle update applies at most steps.
+pub fn sample_pairs(records_dir: &std::path::Path) -> Result<Vec<PairInput>, SamplePairsError> {
+    use crate::record::{FileOutcome, ReadOptions, read_file};
+    let read = |rel: &str| {
+        let path = records_dir.join(rel);
+        let unreadable = |reason: String| SamplePairsError::Unreadable {
+            path: path.display().to_string(),
+            reason,
+        };
+        match read_file(&path, &ReadOptions::default()) {
+            FileOutcome::Records(r) => Ok(r),
+            FileOutcome::NotRecord { reason } => Err(unreadable(reason.to_string())),
+            FileOutcome::Failed(e) => Err(unreadable(e.to_string())),
+        }
+    };
+    SAMPLE_PAIR_FILES
         .iter()
-        .zip(10..)
-        .map(|(h1, seed)| {
-            let h2 = broadband_record(&format!("{}-h2", h1.id), h1.npts(), h1.dt_s, seed);
-            pair_input(&h1.id, h1, &h2).expect("one dt")
+        .map(|&(pair, f1, f2)| {
+            let (a, b) = match f2 {
+                Some(f2) => (read(f1)?.remove(0), read(f2)?.remove(0)),
+                None => {
+                    let mut h: Vec<Record> = read(f1)?
+                        .into_iter()
+                        .filter(|r| !r.component.as_deref().unwrap_or("").contains("Up"))
+                        .collect();
+                    if h.len() != 2 {
+                        return Err(SamplePairsError::Channels {
+                            path: records_dir.join(f1).display().to_string(),
+                            pair: pair.into(),
+                            found: h.len(),
+                        });
+                    }
+                    let b = h.pop().expect("two channels");
+                    (h.pop().expect("two channels"), b)
+                }
+            };
+            if a.dt_s != b.dt_s {
+                return Err(SamplePairsError::TimeStep {
+                    pair: pair.into(),
+                    dt1_s: a.dt_s,
+                    dt2_s: b.dt_s,
+                });
+            }
+            let n = a.npts().min(b.npts());
+            Ok(PairInput {
+                id: pair.into(),
+                dt_s: a.dt_s,
+                h1_mps2: a.accel_mps2[..n].to_vec(),
+                h2_mps2: b.accel_mps2[..n].to_vec(),
+            })
         })
         .collect()
 }
 
-/// Pair-oscillator-steps a batch of pairs costs: Σ over pairs of (npts − 1 + tail) ×
-/// oscillators. One pair-oscillator-step advances both components of one oscillator by a
-/// record step and reads the peaks at every angle; the pair throughput figures divide this.
-pub fn pair_oscillator_steps(pairs: &[PairInput], grid: &OscillatorGrid, tail_s: f64) -> u64 {
-    pairs
-        .iter()
-        .map(|p| {
-            let steps =
-                (p.npts().saturating_sub(1) + response::tail_samples(p.dt_s, tail_s)) as u64;
-            steps * grid.len() as u64
-        })
-        .sum()
+/// Time the pair `backend` on `pairs` (exact method, no tail, peaks read as `peaks` says):
+/// the best of `repeats` runs. Its figure counts pair-oscillator-steps
+/// ([`pairs::pair_oscillator_steps`]).
+pub fn time_pair_backend(
+    label: &str,
+    backend: &dyn PairBackend,
+    pairs: &[PairInput],
+    grid: &OscillatorGrid,
+    peaks: PeakMode,
+    angles: Angles,
+    repeats: usize,
+) -> Result<Figure, ResponseError> {
+    let opts = ResponseOptions {
+        peaks,
+        ..ResponseOptions::default()
+    };
+    let best = best_of(repeats, || {
+        let t = Instant::now();
+        for r in std::hint::black_box(backend.compute_pairs(pairs, grid, &opts, angles)?) {
+            r?;
+        }
+        Ok(t.elapsed())
+    })?;
+    Ok(Figure {
+        label: label.to_string(),
+        oscillator_steps: pairs::pair_oscillator_steps(pairs, grid, opts.tail_s),
+        seconds: best.as_secs_f64(),
+    })
 }
 
 /// One measured figure.
