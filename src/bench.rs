@@ -219,6 +219,22 @@ pub const SAMPLE_PAIR_FILES: [(&str, &str, Option<&str>); 8] = [
     ("CE58667", "csmip_v2/CE58667.V2", None),
 ];
 
+/// Four broadband pairs of mixed time steps and lengths, h1 the records of
+/// [`mixed_records`] and h2 independent noise of the same kind: one GPU batch then holds
+/// pairs of different lengths and per-pair coefficients, which its packing must keep apart.
+pub fn mixed_pairs() -> Vec<PairInput> {
+    mixed_records()
+        .into_iter()
+        .zip(10..)
+        .map(|(h1, seed)| PairInput {
+            h2_mps2: broadband_record(&h1.id, h1.npts(), h1.dt_s, seed).accel_mps2,
+            id: h1.id,
+            dt_s: h1.dt_s,
+            h1_mps2: h1.accel_mps2,
+        })
+        .collect()
+}
+
 /// Why the bundled sample pairs could not be read for a benchmark.
 #[derive(Debug, thiserror::Error)]
 pub enum SamplePairsError {

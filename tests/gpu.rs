@@ -19,9 +19,11 @@ use quakespec::grid::OscillatorGrid;
 use quakespec::record::Record;
 use quakespec::response::cpu::CpuBackend;
 use quakespec::response::gpu::layout::BatchLimits;
-use quakespec::response::gpu::{GpuBackend, Precision, WORKGROUP_SIZE, mirror};
+use quakespec::response::gpu::{GpuBackend, Precision, WORKGROUP_SIZE, mirror, pairs_mirror};
+use quakespec::response::pairs::reference::PairReferenceBackend;
+use quakespec::response::pairs::{Angles, PairBackend, PairInput, PairPeaks, compare_peaks};
 use quakespec::response::{
-    AutoBackend, Backend, Method, RecordPeaks, ResponseError, ResponseOptions, compare,
+    AutoBackend, Backend, Method, PeakMode, RecordPeaks, ResponseError, ResponseOptions, compare,
     oscillator_steps,
 };
 
@@ -81,6 +83,41 @@ const CHECKS: &[(&str, &[Precision], Check)] = &[
         "bench_gpu_times_the_workload_it_was_given",
         F32,
         bench_gpu_times_the_workload_it_was_given,
+    ),
+    (
+        "pairs_kernel_matches_its_mirror",
+        F32,
+        pairs_kernel_matches_its_mirror,
+    ),
+    (
+        "pairs_match_the_cpu_reference_on_sample_pairs",
+        BOTH,
+        pairs_match_the_cpu_reference_on_sample_pairs,
+    ),
+    (
+        "pairs_match_the_cpu_reference_on_synthetic_pairs",
+        BOTH,
+        pairs_match_the_cpu_reference_on_synthetic_pairs,
+    ),
+    (
+        "pairs_shortcut_changes_nothing",
+        BOTH,
+        pairs_shortcut_changes_nothing,
+    ),
+    (
+        "pairs_chunks_and_split_batches_change_nothing",
+        F32,
+        pairs_chunks_and_split_batches_change_nothing,
+    ),
+    (
+        "pairs_refuse_exact_peaks_and_auto_takes_the_cpu",
+        F32,
+        pairs_refuse_exact_peaks_and_auto_takes_the_cpu,
+    ),
+    (
+        "auto_finishes_pairs_on_the_cpu_after_device_loss",
+        F32,
+        auto_finishes_pairs_on_the_cpu_after_device_loss,
     ),
 ];
 
@@ -353,8 +390,8 @@ fn auto_finishes_on_the_cpu_after_device_loss(_: &'static GpuBackend) -> Result<
     if first.peaks != cpu || second.peaks != cpu || second.fallback.is_some() {
         return Err("after the fallback the batches must be the CPU's, reported once".into());
     }
-    if auto.describe() != CpuBackend.describe() {
-        return Err(format!("describes itself as {}", auto.describe()).into());
+    if Backend::describe(&auto) != Backend::describe(&CpuBackend) {
+        return Err(format!("describes itself as {}", Backend::describe(&auto)).into());
     }
     Ok(())
 }
@@ -397,4 +434,239 @@ fn bench_gpu_times_the_workload_it_was_given(gpu: &'static GpuBackend) -> Result
     } else {
         Err(format!("{f:?}").into())
     }
+}
+
+// ---- Horizontal pairs -------------------------------------------------------------------
+
+/// Pairs and the grid a pair check runs them on.
+struct PairCase {
+    pairs: Vec<PairInput>,
+    grid: OscillatorGrid,
+}
+
+impl PairCase {
+    /// The sample pairs of data/records (PEER AT2, SMC, K-NET; cut to common length) on
+    /// the wide grid (PGA, 60 periods 0.01–20 s, damping 0.005, 0.05, 0.3).
+    fn samples() -> Self {
+        PairCase {
+            pairs: common::sample_pairs(),
+            grid: bench::wide_grid(),
+        }
+    }
+
+    /// Four broadband pairs of mixed dt and lengths, on the wide grid.
+    fn mixed() -> Self {
+        PairCase {
+            pairs: bench::mixed_pairs(),
+            grid: bench::wide_grid(),
+        }
+    }
+
+    fn peaks(
+        &self,
+        backend: &dyn PairBackend,
+        opts: &ResponseOptions,
+    ) -> Result<Vec<PairPeaks>, Failed> {
+        let out = backend.compute_pairs(&self.pairs, &self.grid, opts, Angles::default())?;
+        Ok(out.into_iter().collect::<Result<_, _>>()?)
+    }
+
+    /// Every angle of every oscillator of every pair within `tolerance`
+    /// ([`compare_peaks`]: relative to the oscillator's largest peak over angles); prints
+    /// the margin.
+    fn agree(
+        &self,
+        label: &str,
+        got: &[PairPeaks],
+        want: &[PairPeaks],
+        tolerance: f64,
+    ) -> Result<(), Failed> {
+        if got.len() != self.pairs.len() || want.len() != self.pairs.len() {
+            return Err(format!("{label}: {} and {} results", got.len(), want.len()).into());
+        }
+        let mut worst = 0.0_f64;
+        for ((p, g), w) in self.pairs.iter().zip(got).zip(want) {
+            let r = compare_peaks(label, &p.id, &self.grid, Angles::default(), g, w, tolerance)
+                .map_err(|e| e.to_string())?;
+            worst = worst.max(r);
+        }
+        eprintln!("{label}: max relative difference {worst:.2e} (tolerance {tolerance:e})");
+        Ok(())
+    }
+}
+
+fn peak_options(peaks: PeakMode) -> ResponseOptions {
+    ResponseOptions {
+        peaks,
+        ..Default::default()
+    }
+}
+
+/// The pair kernel computes what its mirror computes, to f32 rounding: 1e-6 as for the
+/// component kernel (fused multiply-adds the GPU compiler may form and Rust does not).
+fn pairs_kernel_matches_its_mirror(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    for c in [PairCase::samples(), PairCase::mixed()] {
+        for peaks in [PeakMode::Samples, PeakMode::Peer] {
+            let opts = ResponseOptions {
+                tail_s: 1.0,
+                ..peak_options(peaks)
+            };
+            let want = pairs_mirror::compute(
+                &c.pairs,
+                &c.grid,
+                &opts,
+                Angles::default(),
+                &gpu.batch_limits(),
+                gpu.steps_per_dispatch(),
+                true,
+            )?
+            .into_iter()
+            .collect::<Result<Vec<_>, _>>()?;
+            c.agree(
+                &format!("pair kernel f32 vs mirror, --peaks {peaks}"),
+                &c.peaks(gpu, &opts)?,
+                &want,
+                1e-6,
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// The GPU against the CPU's f64 pair reference (every angle at every step, no shortcut),
+/// within the precision's promise: f32 2e-5 (the increment form's accuracy for one
+/// component, docs/NUMERICS.md; the rotation adds an f32 product and sum, ~1e-7 of the
+/// oscillator's largest peak), f64 1e-11 (rounding: the increment form against the
+/// reference's A, accumulated over the record's steps).
+fn pairs_match_the_cpu_reference(gpu: &GpuBackend, what: &str, c: &PairCase) -> Result<(), Failed> {
+    let p = gpu.precision();
+    for peaks in [PeakMode::Samples, PeakMode::Peer] {
+        let opts = peak_options(peaks);
+        c.agree(
+            &format!("gpu {p} vs cpu f64 reference, {what}, --peaks {peaks}"),
+            &c.peaks(gpu, &opts)?,
+            &c.peaks(&PairReferenceBackend, &opts)?,
+            cpu_tolerance(p),
+        )?;
+    }
+    Ok(())
+}
+
+fn pairs_match_the_cpu_reference_on_sample_pairs(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    pairs_match_the_cpu_reference(gpu, "sample pairs", &PairCase::samples())
+}
+
+fn pairs_match_the_cpu_reference_on_synthetic_pairs(
+    gpu: &'static GpuBackend,
+) -> Result<(), Failed> {
+    pairs_match_the_cpu_reference(gpu, "synthetic pairs", &PairCase::mixed())
+}
+
+/// The kernel's shortcut (skip the angle loop where r² ≤ the smallest peak²) against the
+/// same kernel evaluating every angle at every step: the same bits, since a skipped step
+/// is one where no peak would change and both paths share the code that computes u_θ.
+fn pairs_shortcut_changes_nothing(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    let p = gpu.precision();
+    let every = GpuBackend::new(p)?.with_pair_shortcut(false);
+    let c = PairCase::samples();
+    for peaks in [PeakMode::Samples, PeakMode::Peer] {
+        let opts = peak_options(peaks);
+        c.agree(
+            &format!("gpu {p} shortcut vs every angle, --peaks {peaks}"),
+            &c.peaks(gpu, &opts)?,
+            &c.peaks(&every, &opts)?,
+            0.0,
+        )?;
+    }
+    Ok(())
+}
+
+/// Many short dispatches give what one long one gives (1e-7: loops of other trip counts
+/// may contract multiply-adds differently, as for components); batches split by small
+/// limits and 2-D dispatches give the same bits as one batch.
+fn pairs_chunks_and_split_batches_change_nothing(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    let mut c = PairCase::mixed();
+    for p in &mut c.pairs {
+        p.h1_mps2.truncate(800);
+        p.h2_mps2.truncate(800);
+    }
+    let opts = peak_options(PeakMode::Peer);
+    let one = c.peaks(gpu, &opts)?;
+    let whole = GpuBackend::new(Precision::F32)?.with_steps_per_dispatch(u32::MAX);
+    let chunked = GpuBackend::new(Precision::F32)?.with_steps_per_dispatch(97);
+    c.agree(
+        "gpu f32 pairs chunked vs unchunked",
+        &c.peaks(&chunked, &opts)?,
+        &c.peaks(&whole, &opts)?,
+        1e-7,
+    )?;
+    // 64 oscillators' 180 f32 peaks per binding: pairs spread over several batches, one
+    // workgroup per row.
+    let small = GpuBackend::new(Precision::F32)?.with_batch_limits(BatchLimits {
+        max_binding_bytes: 64 * 180 * 4,
+        max_workgroups_per_dim: 1,
+        workgroup_size: WORKGROUP_SIZE,
+    });
+    c.agree(
+        "gpu f32 pairs split batches vs one",
+        &c.peaks(&small, &opts)?,
+        &one,
+        0.0,
+    )?;
+    let wide = GpuBackend::new(Precision::F32)?.with_batch_limits(BatchLimits {
+        max_workgroups_per_dim: 2,
+        ..gpu.batch_limits()
+    });
+    c.agree(
+        "gpu f32 pairs 2-D dispatch vs 1-D",
+        &c.peaks(&wide, &opts)?,
+        &one,
+        0.0,
+    )
+}
+
+/// `--peaks exact` is the GPU's clear refusal (use the CPU), and `auto` sends it to the
+/// CPU: the CPU's own numbers, no fallback.
+fn pairs_refuse_exact_peaks_and_auto_takes_the_cpu(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    let c = PairCase::mixed();
+    let exact = peak_options(PeakMode::Exact);
+    match gpu.compute_pairs(&c.pairs, &c.grid, &exact, Angles::default()) {
+        Err(ResponseError::Unsupported(m)) if m.contains("--peaks exact") && m.contains("CPU") => {
+            eprintln!("gpu on --peaks exact: {m}")
+        }
+        other => return Err(format!("expected --peaks exact to be refused, got {other:?}").into()),
+    }
+    let auto = AutoBackend::with_fallback(GpuBackend::new(Precision::F32)?, "auto: test");
+    let got = auto.compute_pairs_batch(&c.pairs, &c.grid, &exact, Angles::default());
+    let cpu = CpuBackend.compute_pairs(&c.pairs, &c.grid, &exact, Angles::default());
+    match (got, cpu) {
+        (Ok(g), Ok(w)) if g.fallback.is_none() && g.peaks == w => Ok(()),
+        (Err(g), Err(w)) if g == w => Ok(()),
+        (g, w) => Err(format!("auto gave {g:?}, the CPU {w:?}").into()),
+    }
+}
+
+/// `auto` on a lost device: the pairs are the CPU's own result, the fallback reported
+/// once, the next batch the CPU's unasked.
+fn auto_finishes_pairs_on_the_cpu_after_device_loss(_: &'static GpuBackend) -> Result<(), Failed> {
+    let gpu = GpuBackend::new(Precision::F32)?;
+    let adapter = gpu.adapter().name.clone();
+    gpu.destroy_device();
+    let auto = AutoBackend::with_fallback(gpu, "auto: test");
+    let c = PairCase::mixed();
+    let opts = ResponseOptions::default();
+    let cpu = CpuBackend.compute_pairs(&c.pairs, &c.grid, &opts, Angles::default())?;
+    let first = auto.compute_pairs_batch(&c.pairs, &c.grid, &opts, Angles::default())?;
+    let Some(f) = &first.fallback else {
+        return Err("no fallback reported after device loss".into());
+    };
+    if !matches!(&f.error, ResponseError::Gpu(m) if m.contains(&adapter) && m.contains("device lost"))
+    {
+        return Err(format!("fallback error: {f}").into());
+    }
+    let second = auto.compute_pairs_batch(&c.pairs, &c.grid, &opts, Angles::default())?;
+    if first.peaks != cpu || second.peaks != cpu || second.fallback.is_some() {
+        return Err("after the fallback the pair batches must be the CPU's, reported once".into());
+    }
+    Ok(())
 }

@@ -75,7 +75,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
             "gpu" => {
                 let gpu = GpuBackend::new(args.precision).context("--backend gpu")?;
                 let g = bench::bench_gpu(&gpu, &records, &grid, args.repeats)?;
-                let desc = gpu.describe();
+                let desc = Backend::describe(&gpu);
                 println!(
                     "adapter: {} ({}, {})",
                     g.adapter.name, g.adapter.device_type, g.adapter.backend
@@ -110,6 +110,12 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
             c.0.steps_per_s() / r.0.steps_per_s()
         );
     }
+    if let (Some(c), Some(g)) = (
+        figures.iter().find(|(f, _)| f.label == "cpu"),
+        figures.iter().find(|(f, _)| f.label == "gpu"),
+    ) {
+        println!("gpu / cpu: {:.2}x", g.0.steps_per_s() / c.0.steps_per_s());
+    }
     Ok(Outcome::AllGood)
 }
 
@@ -134,10 +140,18 @@ fn run_pairs(args: &BenchArgs) -> anyhow::Result<Outcome> {
     );
     let mut figures: Vec<(Figure, String)> = Vec::new();
     for name in args.backend.split(',').map(str::trim) {
+        let gpu;
         let (backend, subset): (&dyn PairBackend, usize) = match name {
             "reference" => (&PairReferenceBackend, pairs.len().div_ceil(50)),
             "cpu" => (&CpuBackend, pairs.len()),
-            other => anyhow::bail!("--backend '{other}' with --pairs: measure reference or cpu"),
+            "gpu" => {
+                gpu = GpuBackend::new(args.precision).context("--backend gpu")?;
+                println!("adapter: {}", gpu.adapter());
+                (&gpu, pairs.len())
+            }
+            other => {
+                anyhow::bail!("--backend '{other}' with --pairs: measure reference, cpu or gpu")
+            }
         };
         let f = bench::time_pair_backend(
             name,
@@ -167,6 +181,12 @@ fn run_pairs(args: &BenchArgs) -> anyhow::Result<Outcome> {
             "cpu / reference: {:.1}x",
             c.0.steps_per_s() / r.0.steps_per_s()
         );
+    }
+    if let (Some(c), Some(g)) = (
+        figures.iter().find(|(f, _)| f.label == "cpu"),
+        figures.iter().find(|(f, _)| f.label == "gpu"),
+    ) {
+        println!("gpu / cpu: {:.2}x", g.0.steps_per_s() / c.0.steps_per_s());
     }
     Ok(Outcome::AllGood)
 }

@@ -12,13 +12,18 @@
 //! software one (lavapipe and the like run the kernel on the CPU, ~7× slower than the CPU
 //! backend itself; README, Benchmarks), unless [`gpu::ADAPTER_ENV`] names an adapter:
 //! then that adapter is taken, software or not.
+//!
+//! Horizontal pairs ([`PairBackend`]) follow the same choice and the same fallback
+//! ([`AutoBackend::compute_pairs_batch`]); `--peaks exact`, which the GPU does not read,
+//! goes to the CPU under `auto` and is the GPU's error under `gpu`.
 
 use std::fmt;
 use std::sync::OnceLock;
 
 use super::cpu::CpuBackend;
 use super::gpu::{self, AdapterSummary, GpuBackend, GpuError, Precision};
-use super::{Backend, Method, RecordPeaks, ResponseError, ResponseOptions};
+use super::pairs::{Angles, PairBackend, PairInput, PairPeaks};
+use super::{Backend, Method, PeakMode, RecordPeaks, ResponseError, ResponseOptions};
 use crate::grid::OscillatorGrid;
 use crate::record::Record;
 
@@ -53,11 +58,13 @@ pub enum SelectError {
     Gpu(#[from] GpuError),
 }
 
-/// A batch's peaks, and whether this batch is the one that moved the run to the CPU.
+/// A batch's peaks, and whether this batch is the one that moved the run to the CPU: of
+/// records ([`RecordPeaks`], the default) or of pairs ([`PairPeaks`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Computed {
-    /// One result per record, in order (as [`Backend::compute`] returns them).
-    pub peaks: Vec<Result<RecordPeaks, ResponseError>>,
+pub struct Computed<P = RecordPeaks> {
+    /// One result per record or pair, in order (as [`Backend::compute`] and
+    /// [`PairBackend::compute_pairs`] return them).
+    pub peaks: Vec<Result<P, ResponseError>>,
     /// Set on the one batch whose GPU run failed and was recomputed on the CPU.
     pub fallback: Option<Fallback>,
 }
@@ -81,11 +88,17 @@ impl fmt::Display for Fallback {
     }
 }
 
+/// What [`AutoBackend`] runs: a backend of records and of pairs (the GPU's and the CPU's
+/// are both).
+pub trait Engine: Backend + PairBackend {}
+
+impl<T: Backend + PairBackend> Engine for T {}
+
 /// The backend chosen by [`BackendChoice`], with the reason, and for `auto` the fallback to
 /// the CPU. Cheap to share across threads (`&AutoBackend` is `Sync`).
 pub struct AutoBackend {
     /// The backend chosen: the GPU's, or the CPU's when that was chosen.
-    primary: Box<dyn Backend>,
+    primary: Box<dyn Engine>,
     /// Whether a GPU error moves the run to the CPU (`auto`) or is returned (`gpu`).
     falls_back: bool,
     reason: String,
@@ -96,7 +109,7 @@ pub struct AutoBackend {
 impl fmt::Debug for AutoBackend {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("AutoBackend")
-            .field("primary", &self.primary.describe())
+            .field("primary", &Backend::describe(&*self.primary))
             .field("falls_back", &self.falls_back)
             .field("reason", &self.reason)
             .field("fallback", &self.fallback.get())
@@ -149,7 +162,7 @@ impl AutoBackend {
     /// `primary` with `auto`'s fallback: a [`ResponseError::Gpu`] from it sends that batch
     /// and every later one to the CPU backend. For a GPU backend set up by hand
     /// ([`GpuBackend::with_steps_per_dispatch`], say).
-    pub fn with_fallback(primary: impl Backend + 'static, reason: impl Into<String>) -> Self {
+    pub fn with_fallback(primary: impl Engine + 'static, reason: impl Into<String>) -> Self {
         AutoBackend {
             primary: Box::new(primary),
             falls_back: true,
@@ -190,17 +203,49 @@ impl AutoBackend {
         grid: &OscillatorGrid,
         opts: &ResponseOptions,
     ) -> Result<Computed, ResponseError> {
-        if self.fallback.get().is_none() {
-            match self.primary.compute(records, grid, opts) {
+        self.run(
+            false,
+            || self.primary.compute(records, grid, opts),
+            || CpuBackend.compute(records, grid, opts),
+        )
+    }
+
+    /// Pair peaks for a batch of pairs, with the same choice and fallback as
+    /// [`Self::compute_batch`]; under `auto`, `--peaks exact` goes to the CPU (the GPU reads
+    /// peaks at the samples or PEER's sub-steps only).
+    pub fn compute_pairs_batch(
+        &self,
+        pairs: &[PairInput],
+        grid: &OscillatorGrid,
+        opts: &ResponseOptions,
+        angles: Angles,
+    ) -> Result<Computed<PairPeaks>, ResponseError> {
+        self.run(
+            self.falls_back && opts.peaks == PeakMode::Exact,
+            || self.primary.compute_pairs(pairs, grid, opts, angles),
+            || CpuBackend.compute_pairs(pairs, grid, opts, angles),
+        )
+    }
+
+    /// The primary's result, or the CPU's when `to_cpu`, after a fallback, or when the
+    /// primary fails with a GPU error under `auto` (which starts the fallback).
+    fn run<P>(
+        &self,
+        to_cpu: bool,
+        primary: impl FnOnce() -> Result<Vec<Result<P, ResponseError>>, ResponseError>,
+        cpu: impl FnOnce() -> Result<Vec<Result<P, ResponseError>>, ResponseError>,
+    ) -> Result<Computed<P>, ResponseError> {
+        if !to_cpu && self.fallback.get().is_none() {
+            match primary() {
                 Err(error @ ResponseError::Gpu(_)) if self.falls_back => {
                     let new = Fallback {
-                        from: self.primary.describe(),
+                        from: Backend::describe(&*self.primary),
                         error,
                     };
                     // Another thread's batch may have failed first; then that one reports.
                     let fallback = self.fallback.set(new.clone()).is_ok().then_some(new);
                     return Ok(Computed {
-                        peaks: CpuBackend.compute(records, grid, opts)?,
+                        peaks: cpu()?,
                         fallback,
                     });
                 }
@@ -213,7 +258,7 @@ impl AutoBackend {
             }
         }
         Ok(Computed {
-            peaks: CpuBackend.compute(records, grid, opts)?,
+            peaks: cpu()?,
             fallback: None,
         })
     }
@@ -223,8 +268,8 @@ impl Backend for AutoBackend {
     /// The backend now running: the chosen one's description, or the CPU's after a fallback.
     fn describe(&self) -> String {
         match self.fallback.get() {
-            None => self.primary.describe(),
-            Some(_) => CpuBackend.describe(),
+            None => Backend::describe(&*self.primary),
+            Some(_) => Backend::describe(&CpuBackend),
         }
     }
 
@@ -237,6 +282,28 @@ impl Backend for AutoBackend {
         opts: &ResponseOptions,
     ) -> Result<Vec<Result<RecordPeaks, ResponseError>>, ResponseError> {
         self.compute_batch(records, grid, opts).map(|c| c.peaks)
+    }
+}
+
+impl PairBackend for AutoBackend {
+    /// The pair backend now running: the chosen one's, or the CPU's after a fallback.
+    fn describe(&self) -> String {
+        match self.fallback.get() {
+            None => PairBackend::describe(&*self.primary),
+            Some(_) => PairBackend::describe(&CpuBackend),
+        }
+    }
+
+    /// [`AutoBackend::compute_pairs_batch`] without the fallback report.
+    fn compute_pairs(
+        &self,
+        pairs: &[PairInput],
+        grid: &OscillatorGrid,
+        opts: &ResponseOptions,
+        angles: Angles,
+    ) -> Result<Vec<Result<PairPeaks, ResponseError>>, ResponseError> {
+        self.compute_pairs_batch(pairs, grid, opts, angles)
+            .map(|c| c.peaks)
     }
 }
 
@@ -336,7 +403,7 @@ mod tests {
         assert!(e.to_string().contains("newmark-linear"), "{e}");
         let cpu = AutoBackend::select(BackendChoice::Cpu, Precision::F32, Method::Exact).unwrap();
         assert_eq!(cpu.reason(), "asked for");
-        assert_eq!(cpu.describe(), CpuBackend.describe());
+        assert_eq!(Backend::describe(&cpu), Backend::describe(&CpuBackend));
     }
 
     /// A backend whose every call fails as a lost GPU would, counting its calls.
@@ -360,6 +427,22 @@ mod tests {
         }
     }
 
+    impl PairBackend for LostGpu {
+        fn describe(&self) -> String {
+            "lost gpu".into()
+        }
+        fn compute_pairs(
+            &self,
+            _: &[PairInput],
+            _: &OscillatorGrid,
+            _: &ResponseOptions,
+            _: Angles,
+        ) -> Result<Vec<Result<PairPeaks, ResponseError>>, ResponseError> {
+            self.calls.fetch_add(1, Ordering::SeqCst);
+            Err(ResponseError::Gpu("device lost (Unknown)".into()))
+        }
+    }
+
     fn small_workload() -> (Vec<Record>, OscillatorGrid) {
         let w = Workload {
             records: 2,
@@ -378,7 +461,7 @@ mod tests {
         let gpu = LostGpu::default();
         let calls = gpu.calls.clone();
         let auto = AutoBackend::with_fallback(gpu, "auto: test");
-        assert_eq!(auto.describe(), "lost gpu");
+        assert_eq!(Backend::describe(&auto), "lost gpu");
         let cpu = CpuBackend.compute(&records, &grid, &opts).unwrap();
         let first = auto.compute_batch(&records, &grid, &opts).unwrap();
         let f = first
@@ -401,7 +484,7 @@ mod tests {
             "the GPU is not asked again"
         );
         assert_eq!(auto.fallback(), Some(&f));
-        assert_eq!(auto.describe(), CpuBackend.describe());
+        assert_eq!(Backend::describe(&auto), Backend::describe(&CpuBackend));
         assert_eq!(
             auto.reason(),
             "auto: test; then the GPU failed: GPU: device lost (Unknown)"
@@ -425,20 +508,130 @@ mod tests {
         assert_eq!(asked.fallback(), None);
     }
 
+    fn small_pairs() -> Vec<PairInput> {
+        crate::bench::PairWorkload {
+            pairs: 2,
+            samples: 400,
+            ..Default::default()
+        }
+        .pairs()
+    }
+
+    /// Pairs fall back as records do: the batch is the CPU's own result, reported once, and
+    /// the GPU is not asked again (for pairs or records).
+    #[test]
+    fn a_gpu_error_on_pairs_moves_the_run_to_the_cpu() {
+        let (records, grid) = small_workload();
+        let pairs = small_pairs();
+        let opts = ResponseOptions::default();
+        let gpu = LostGpu::default();
+        let calls = gpu.calls.clone();
+        let auto = AutoBackend::with_fallback(gpu, "auto: test");
+        assert_eq!(PairBackend::describe(&auto), "lost gpu");
+        let angles = Angles::default();
+        let cpu = CpuBackend
+            .compute_pairs(&pairs, &grid, &opts, angles)
+            .unwrap();
+        let first = auto
+            .compute_pairs_batch(&pairs, &grid, &opts, angles)
+            .unwrap();
+        assert_eq!(
+            first.fallback.map(|f| f.error),
+            Some(ResponseError::Gpu("device lost (Unknown)".into()))
+        );
+        assert_eq!(first.peaks, cpu);
+        let second = auto
+            .compute_pairs_batch(&pairs, &grid, &opts, angles)
+            .unwrap();
+        assert_eq!((second.fallback, second.peaks), (None, cpu));
+        let recs = auto.compute_batch(&records, &grid, &opts).unwrap();
+        assert_eq!(recs.fallback, None);
+        assert_eq!(
+            calls.load(Ordering::SeqCst),
+            1,
+            "the GPU is not asked again"
+        );
+        assert_eq!(
+            PairBackend::describe(&auto),
+            PairBackend::describe(&CpuBackend)
+        );
+    }
+
+    /// `--peaks exact` for pairs under `auto` goes to the CPU without asking the GPU, and
+    /// is no fallback; under `gpu` the GPU's answer is returned.
+    #[test]
+    fn exact_pair_peaks_go_to_the_cpu_under_auto() {
+        // Few oscillators: the CPU's exact in-step maxima are slow.
+        let grid = OscillatorGrid::new(vec![0.0, 0.2, 1.0], vec![0.05]).unwrap();
+        let pairs = small_pairs();
+        let exact = ResponseOptions {
+            peaks: PeakMode::Exact,
+            ..Default::default()
+        };
+        let gpu = LostGpu::default();
+        let calls = gpu.calls.clone();
+        let auto = AutoBackend::with_fallback(gpu, "auto: test");
+        let got = auto.compute_pairs_batch(&pairs, &grid, &exact, Angles::default());
+        let cpu = CpuBackend.compute_pairs(&pairs, &grid, &exact, Angles::default());
+        assert_eq!(got.map(|c| (c.fallback, c.peaks)), cpu.map(|p| (None, p)));
+        assert_eq!(calls.load(Ordering::SeqCst), 0, "the GPU is not asked");
+        let asked = AutoBackend {
+            primary: Box::new(LostGpu::default()),
+            falls_back: false,
+            reason: "asked for".into(),
+            fallback: OnceLock::new(),
+        };
+        assert_eq!(
+            asked.compute_pairs_batch(&pairs, &grid, &exact, Angles::default()),
+            Err(ResponseError::Gpu("device lost (Unknown)".into()))
+        );
+    }
+
+    /// A backend that refuses everything as unsupported, as a GPU refuses a method.
+    struct Refuses;
+
+    impl Backend for Refuses {
+        fn describe(&self) -> String {
+            "refuses".into()
+        }
+        fn compute(
+            &self,
+            _: &[Record],
+            _: &OscillatorGrid,
+            _: &ResponseOptions,
+        ) -> Result<Vec<Result<RecordPeaks, ResponseError>>, ResponseError> {
+            Err(ResponseError::Unsupported("not this method".into()))
+        }
+    }
+
+    impl PairBackend for Refuses {
+        fn describe(&self) -> String {
+            "refuses".into()
+        }
+        fn compute_pairs(
+            &self,
+            _: &[PairInput],
+            _: &OscillatorGrid,
+            _: &ResponseOptions,
+            _: Angles,
+        ) -> Result<Vec<Result<PairPeaks, ResponseError>>, ResponseError> {
+            Err(ResponseError::Unsupported("not this method".into()))
+        }
+    }
+
     /// Errors that are not the GPU's (a method the backend refuses) are never a reason to
     /// fall back: the CPU would hide a caller's mistake.
     #[test]
     fn only_gpu_errors_fall_back() {
         let (records, grid) = small_workload();
-        let auto = AutoBackend::with_fallback(crate::response::reference::ReferenceBackend, "t");
-        let newmark = ResponseOptions {
-            method: Method::NewmarkAverage,
-            ..Default::default()
-        };
-        assert!(matches!(
-            auto.compute_batch(&records, &grid, &newmark),
-            Err(ResponseError::Unsupported(_))
-        ));
+        let auto = AutoBackend::with_fallback(Refuses, "t");
+        let opts = ResponseOptions::default();
+        let refused = || ResponseError::Unsupported("not this method".into());
+        assert_eq!(auto.compute_batch(&records, &grid, &opts), Err(refused()));
+        assert_eq!(
+            auto.compute_pairs_batch(&small_pairs(), &grid, &opts, Angles::default()),
+            Err(refused())
+        );
         assert_eq!(auto.fallback(), None);
     }
 }

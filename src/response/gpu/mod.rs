@@ -164,6 +164,9 @@ pub struct GpuBackend {
     /// Whether the pair kernel skips the angle loop where no peak can grow (always, but
     /// for the tests that check the shortcut against every angle at every step).
     pair_shortcut: bool,
+    /// Loop iterations one invocation may run, where the adapter cuts loops short
+    /// ([`pairs_layout::SOFTWARE_LOOP_ITERATIONS`] on software adapters).
+    loop_limit: Option<u64>,
     adapter: AdapterSummary,
     precision: Precision,
     limits: BatchLimits,
@@ -203,7 +206,6 @@ struct GpuPairBatch {
     bind_group: wgpu::BindGroup,
     n_osc: u32,
     max_steps: u32,
-    max_ns: u32,
     owners: Vec<(usize, usize)>,
 }
 
@@ -308,6 +310,9 @@ impl GpuBackend {
             pair_pipeline,
             pair_bind_layout,
             pair_shortcut: true,
+            loop_limit: summary
+                .is_software()
+                .then_some(pairs_layout::SOFTWARE_LOOP_ITERATIONS),
             adapter: summary,
             precision,
             limits,
@@ -842,20 +847,27 @@ impl GpuBackend {
             bind_group,
             n_osc: p.n_osc(),
             max_steps: p.max_steps,
-            max_ns: p.max_ns,
             owners: p.owners.clone(),
         }
     }
 
-    /// Submits one pair batch's chunks: clear the state and the peaks (from rest), then one
-    /// submission per chunk, as [`Self::submit_batch`] does for components.
-    fn submit_pair_batch(&self, b: &GpuPairBatch, n_angles: u32) {
+    /// Record steps per dispatch of a pair batch ([`pairs_layout::chunk_len`]).
+    fn pair_chunk_len(&self, n_osc: u32, max_ns: u32, n_angles: u32) -> Result<u32, ResponseError> {
+        pairs_layout::chunk_len(
+            n_osc,
+            max_ns,
+            n_angles,
+            self.steps_per_dispatch,
+            self.loop_limit,
+        )
+    }
+
+    /// Submits one pair batch's chunks of `len` steps: clear the state and the peaks (from
+    /// rest), then one submission per chunk, as [`Self::submit_batch`] does for components.
+    fn submit_pair_batch(&self, b: &GpuPairBatch, n_angles: u32, len: u32) {
         let (x, y, row_len) = self.limits.dispatch_shape(b.n_osc);
         let mut first = true;
-        for (step0, nsteps) in layout::chunks(
-            b.max_steps,
-            pairs_layout::chunk_len(b.n_osc, b.max_ns, self.steps_per_dispatch),
-        ) {
+        for (step0, nsteps) in layout::chunks(b.max_steps, len) {
             let params = PairParams {
                 step0,
                 nsteps,
@@ -940,9 +952,10 @@ impl GpuBackend {
         })?;
         // One GPU batch resident at a time: upload, dispatch, read back, drop.
         for packed in plan {
+            let len = self.pair_chunk_len(packed.n_osc(), packed.max_ns, angles.n)?;
             self.checked(|| {
                 let b = self.upload_pair_batch(&packed, &cos_sin, angles.n);
-                self.submit_pair_batch(&b, angles.n);
+                self.submit_pair_batch(&b, angles.n, len);
                 self.read_pair_batch::<R>(&b, angles.n as usize, out)
             })?;
         }

@@ -14,7 +14,7 @@ use super::layout::{BatchLimits, MAX_OSC_STEPS_PER_DISPATCH, Real};
 use crate::grid::OscillatorGrid;
 use crate::response::coefficients::{self, Coefficients};
 use crate::response::pairs::{Angles, PairInput};
-use crate::response::{MAX_EXCITATION_SAMPLES, PeakMode, ResponseError, tail_samples};
+use crate::response::{PeakMode, ResponseError, tail_samples};
 
 /// Per-dispatch uniform. Keep in sync with `struct Params` in shaders/pairs.wgsl.
 #[repr(C)]
@@ -190,36 +190,6 @@ pub fn cos_sin_table<R: PairReal>(angles: Angles) -> Vec<R> {
         .collect()
 }
 
-/// Why one pair cannot be integrated (its own `Result`, the others go on): components of
-/// different lengths (the caller cuts them to the common length), a step that is not a
-/// positive number, or more samples than quakespec integrates.
-pub fn check_pair(pair: &PairInput, tail_s: f64) -> Result<(), ResponseError> {
-    if pair.h1_mps2.len() != pair.h2_mps2.len() {
-        return Err(ResponseError::Unsupported(format!(
-            "pair {}: h1 has {} samples and h2 {}; cut both to their common length",
-            pair.id,
-            pair.h1_mps2.len(),
-            pair.h2_mps2.len()
-        )));
-    }
-    if !(pair.dt_s.is_finite() && pair.dt_s > 0.0) {
-        return Err(ResponseError::Unsupported(format!(
-            "pair {}: time step {} s is not a positive number",
-            pair.id, pair.dt_s
-        )));
-    }
-    let total = pair.npts().saturating_add(tail_samples(pair.dt_s, tail_s));
-    if total > MAX_EXCITATION_SAMPLES {
-        return Err(ResponseError::Unsupported(format!(
-            "pair {}: {} samples plus a {tail_s} s tail make {total} samples, more than the \
-             {MAX_EXCITATION_SAMPLES} quakespec integrates per record: give a shorter --tail",
-            pair.id,
-            pair.npts()
-        )));
-    }
-    Ok(())
-}
-
 /// Samples per component the kernel integrates over: the pair, then the tail's zeros.
 pub fn excitation_len(pair: &PairInput, tail_s: f64) -> usize {
     pair.npts() + tail_samples(pair.dt_s, tail_s)
@@ -335,29 +305,41 @@ pub fn plan<R: PairReal>(
     Ok(batches)
 }
 
-/// Record steps one dispatch of a pair batch may advance: `steps_per_dispatch`, or fewer
-/// where [`MAX_OSC_STEPS_PER_DISPATCH`] binds. A pair oscillator's record step costs two
-/// oscillators' sub-steps, `max_ns` of them (the angle loop, rare after the first peaks,
-/// is not counted).
-pub fn chunk_len(n_osc: u32, max_ns: u32, steps_per_dispatch: u32) -> u32 {
-    let work = (n_osc.max(1) as u64) * 2 * max_ns.max(1) as u64;
-    let by_budget = (MAX_OSC_STEPS_PER_DISPATCH / work).max(1);
-    (steps_per_dispatch as u64).min(by_budget).max(1) as u32
-}
+/// Loop iterations Mesa's llvmpipe/lavapipe lets one shader invocation run, all its loops
+/// together, before it silently ends them (`LP_MAX_TGSI_LOOP_ITERATIONS`, gallivm's
+/// lp_bld_limits.h: "Maximum iterations before loop termination, shared between every loop
+/// in a TGSI shader"). The pair kernel's angle loop reaches it after ~360 record steps at
+/// 180 angles: on a software adapter the chunks are cut to stay below it
+/// ([`chunk_len`]). Hardware GPUs have no such limit.
+pub const SOFTWARE_LOOP_ITERATIONS: u64 = 65_535;
 
-/// The peak rotated ground acceleration at every angle, m/s², max_k |a1[k] cos θ +
-/// a2[k] sin θ|: what a rigid oscillator (T = 0) holds in [`PairPeaks`]
-/// (crate::response::pairs::PairPeaks), computed on the host in f64 for every backend of
-/// the GPU path (the tail's zeros add nothing).
-pub fn rigid_pair_peaks(pair: &PairInput, angles: Angles) -> Vec<f64> {
-    angles
-        .cos_sin()
-        .into_iter()
-        .map(|(c, s)| {
-            pair.h1_mps2
-                .iter()
-                .zip(&pair.h2_mps2)
-                .fold(0.0_f64, |m, (&a1, &a2)| m.max((a1 * c + a2 * s).abs()))
-        })
-        .collect()
+/// Record steps one dispatch of a pair batch may advance: `steps_per_dispatch`, or fewer
+/// where [`MAX_OSC_STEPS_PER_DISPATCH`] binds (a pair oscillator's record step costs two
+/// oscillators' sub-steps, `max_ns` of them; the angle loop, rare after the first peaks,
+/// is not counted), or where `loop_limit` binds: a record step runs at most
+/// 1 + max_ns·(1 + n_angles) loop iterations (the step, its sub-steps, every angle at each).
+/// An error when not even one step fits the loop limit.
+pub fn chunk_len(
+    n_osc: u32,
+    max_ns: u32,
+    n_angles: u32,
+    steps_per_dispatch: u32,
+    loop_limit: Option<u64>,
+) -> Result<u32, ResponseError> {
+    let ns = max_ns.max(1) as u64;
+    let work = (n_osc.max(1) as u64) * 2 * ns;
+    let by_budget = (MAX_OSC_STEPS_PER_DISPATCH / work).max(1);
+    let mut len = (steps_per_dispatch as u64).min(by_budget).max(1);
+    if let Some(limit) = loop_limit {
+        let per_step = 1 + ns * (1 + n_angles as u64);
+        // One iteration spare: the limiter may count the loop's exit test too.
+        let by_loops = (limit - 1) / per_step;
+        if by_loops == 0 {
+            return Err(ResponseError::Unsupported(format!(
+                "{max_ns} sub-steps per record step × {n_angles} angles need {per_step} loop                  iterations per step, more than this software adapter runs in one shader                  invocation ({limit}); use the CPU backend, fewer --angles or --peaks samples"
+            )));
+        }
+        len = len.min(by_loops);
+    }
+    Ok(len as u32)
 }

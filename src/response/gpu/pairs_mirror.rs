@@ -12,8 +12,8 @@ use super::pairs_layout::{
     self, PairOscF32, PairParams, PairSpan, PairStateF32, SKIP_FLOOR_M, SKIP_SLACK_F32,
 };
 use crate::grid::OscillatorGrid;
-use crate::response::pairs::{Angles, PairInput, PairPeaks};
-use crate::response::{ResponseError, ResponseOptions};
+use crate::response::pairs::{Angles, PairInput, PairPeaks, check_request, rigid_angle_peaks};
+use crate::response::{PeakMode, ResponseError, ResponseOptions};
 
 const SKIP_SLACK: f32 = SKIP_SLACK_F32;
 const SKIP_FLOOR: f32 = SKIP_FLOOR_M as f32;
@@ -137,10 +137,8 @@ pub fn compute(
         let mut states = vec![PairStateF32::default(); batch.oscs.len()];
         let mut peaks = vec![0.0_f32; batch.oscs.len() * na];
         let (_, _, row_len) = limits.dispatch_shape(n_osc);
-        for (step0, nsteps) in super::layout::chunks(
-            batch.max_steps,
-            pairs_layout::chunk_len(n_osc, batch.max_ns, steps_per_dispatch),
-        ) {
+        let len = pairs_layout::chunk_len(n_osc, batch.max_ns, angles.n, steps_per_dispatch, None)?;
+        for (step0, nsteps) in super::layout::chunks(batch.max_steps, len) {
             let params = PairParams {
                 step0,
                 nsteps,
@@ -166,18 +164,19 @@ pub fn compute(
 }
 
 /// What the host does before any batch, for the kernel and the mirror alike: refuses
-/// what the GPU path cannot do (a method other than exact, `--peaks exact`), checks each
-/// pair ([`pairs_layout::check_pair`]: a failed pair gets its error, the others go on) and
-/// fills the rigid oscillators (T = 0) with the peak rotated ground acceleration. Returns
-/// the results so far and which pairs to leave out of the batches.
+/// what the GPU path cannot do (what every pair backend refuses, and `--peaks exact`),
+/// checks each pair ([`PairInput::check`]: a failed pair gets its error, the others go on)
+/// and fills the rigid oscillators (T = 0) with the peak rotated ground acceleration
+/// ([`rigid_angle_peaks`], f64). Returns the results so far and which pairs to leave out
+/// of the batches.
 pub(super) fn host_part(
     pairs: &[PairInput],
     grid: &OscillatorGrid,
     opts: &ResponseOptions,
     angles: Angles,
 ) -> Result<(Vec<Result<PairPeaks, ResponseError>>, Vec<bool>), ResponseError> {
-    super::super::require_exact(opts, "GPU", "; use the CPU backend")?;
-    if opts.peaks == crate::response::PeakMode::Exact {
+    check_request(opts, angles, "GPU pair")?;
+    if opts.peaks == PeakMode::Exact {
         return Err(ResponseError::Unsupported(
             "the GPU backend reads peaks at the samples or at PEER's sub-steps (--peaks \
              samples or peer), not between them (--peaks exact); use the CPU backend \
@@ -186,16 +185,19 @@ pub(super) fn host_part(
         ));
     }
     let na = angles.n as usize;
+    let cos_sin = angles.cos_sin();
+    let has_rigid = grid.periods_s.contains(&0.0);
     let mut skip = Vec::with_capacity(pairs.len());
     let out = pairs
         .iter()
         .map(|p| {
-            let checked = pairs_layout::check_pair(p, opts.tail_s);
+            let checked = p.check(opts.tail_s);
             skip.push(checked.is_err());
             checked.map(|()| {
                 let mut sd_m = vec![0.0; grid.len() * na];
-                if grid.periods_s.contains(&0.0) {
-                    let rigid = pairs_layout::rigid_pair_peaks(p, angles);
+                if has_rigid {
+                    // The tail's zeros add nothing to the peaks.
+                    let rigid = rigid_angle_peaks(&p.h1_mps2, &p.h2_mps2, &cos_sin);
                     for (gi, o) in grid.oscillators().enumerate() {
                         if o.period_s == 0.0 {
                             sd_m[gi * na..(gi + 1) * na].copy_from_slice(&rigid);

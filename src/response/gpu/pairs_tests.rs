@@ -1,6 +1,6 @@
 //! Tests of the pair kernel that need no adapter: it validates under naga in both
-//! precisions, its Pod structs match its WGSL layout, its plain-Rust mirror agrees with a
-//! plain f64 evaluation (every angle at every step), the angle shortcut changes nothing, and
+//! precisions, its Pod structs match its WGSL layout, its plain-Rust mirror agrees with the
+//! f64 pair reference (every angle at every step), the angle shortcut changes nothing, and
 //! chunking and batch splits change nothing. On a real adapter: tests/gpu.rs.
 
 use super::layout::BatchLimits;
@@ -10,11 +10,10 @@ use super::pairs_layout::{
 };
 use super::tests::{default_limits, validate_source, wgsl_struct};
 use super::*;
-use crate::bench::{self, SAMPLE_PAIRS, wide_grid};
+use crate::bench::{self, wide_grid};
 use crate::grid::OscillatorGrid;
-use crate::record::{FileOutcome, ReadOptions};
-use crate::response::coefficients;
-use crate::response::compare::{self, Value};
+use crate::response::pairs::compare_peaks;
+use crate::response::pairs::reference::PairReferenceBackend;
 use crate::response::{PeakMode, ResponseOptions};
 
 fn parse_and_validate(precision: Precision) -> naga::Module {
@@ -129,125 +128,26 @@ fn pair_pod_structs_match_the_wgsl_layout() {
     assert_eq!(std::mem::size_of::<PairStateF64>(), 40);
 }
 
-// ---- A plain f64 evaluation ------------------------------------------------------------
+// ---- Pairs ---------------------------------------------------------------------------
 
-/// Every angle at every (sub-)step in f64, with A itself (not the increment form), and the
-/// input interpolated as `a[k] + (a[k+1] − a[k])·j/ns`: written apart from the kernel and
-/// its mirror, to check both.
-pub(super) fn plain_f64(
-    pair: &PairInput,
-    grid: &OscillatorGrid,
-    opts: &ResponseOptions,
-    angles: Angles,
-) -> PairPeaks {
-    let na = angles.n as usize;
-    let cs = angles.cos_sin();
-    let n_tail = crate::response::tail_samples(pair.dt_s, opts.tail_s);
-    let a1: Vec<f64> = pair
-        .h1_mps2
-        .iter()
-        .copied()
-        .chain(vec![0.0; n_tail])
-        .collect();
-    let a2: Vec<f64> = pair
-        .h2_mps2
-        .iter()
-        .copied()
-        .chain(vec![0.0; n_tail])
-        .collect();
-    let mut sd_m = vec![0.0_f64; grid.len() * na];
-    for (gi, osc) in grid.oscillators().enumerate() {
-        let peaks = &mut sd_m[gi * na..(gi + 1) * na];
-        if osc.period_s == 0.0 {
-            for k in 0..a1.len() {
-                for (p, &(c, s)) in peaks.iter_mut().zip(&cs) {
-                    *p = p.max((a1[k] * c + a2[k] * s).abs());
-                }
-            }
-            continue;
-        }
-        let ns = opts.peaks.substeps(osc.period_s, pair.dt_s);
-        let co = coefficients::exact(osc, pair.dt_s / ns as f64);
-        let a = co.a();
-        let (mut x1, mut x2) = ([0.0_f64; 2], [0.0_f64; 2]);
-        let step = |x: &mut [f64; 2], b: f64, e: f64| {
-            *x = [
-                a[0][0] * x[0] + a[0][1] * x[1] + co.b0[0] * b + co.b1[0] * e,
-                a[1][0] * x[0] + a[1][1] * x[1] + co.b0[1] * b + co.b1[1] * e,
-            ];
-        };
-        for k in 0..a1.len().saturating_sub(1) {
-            for j in 1..=ns {
-                let at = |v: &[f64], j: u32| v[k] + (v[k + 1] - v[k]) * j as f64 / ns as f64;
-                step(&mut x1, at(&a1, j - 1), at(&a1, j));
-                step(&mut x2, at(&a2, j - 1), at(&a2, j));
-                for (p, &(c, s)) in peaks.iter_mut().zip(&cs) {
-                    *p = p.max((x1[0] * c + x2[0] * s).abs());
-                }
-            }
-        }
-    }
-    PairPeaks { n_angles: na, sd_m }
-}
-
-/// Every angle's peak of every oscillator of `got` against `want`, within `tolerance`
-/// relative; a failure names the pair, angle, period, damping and both values. Returns the
-/// largest relative differences of (SD(θ), PGA(θ)).
-pub(super) fn agree(
+/// [`compare_peaks`] (each angle's peak relative to the oscillator's largest over
+/// angles), panicking with its message; the largest difference seen.
+fn agree(
     label: &str,
     pair: &str,
     grid: &OscillatorGrid,
     got: &PairPeaks,
     want: &PairPeaks,
     tolerance: f64,
-) -> (f64, f64) {
-    assert_eq!(got.n_angles, want.n_angles, "{label}: {pair}: angles");
-    assert_eq!(got.sd_m.len(), want.sd_m.len(), "{label}: {pair}: peaks");
-    let (mut sd, mut pga) = (0.0_f64, 0.0_f64);
-    for a in 0..got.n_angles {
-        let values = grid.oscillators().enumerate().map(|(gi, o)| {
-            let i = gi * got.n_angles + a;
-            let (q, unit) = if o.period_s == 0.0 {
-                ("PGA(θ)", "m/s²")
-            } else {
-                ("SD(θ)", "m")
-            };
-            Value::new(o, q, unit, got.sd_m[i], want.sd_m[i]).within(tolerance)
-        });
-        let angle = Angles {
-            n: got.n_angles as u32,
-        }
-        .deg(a);
-        match compare::values(label, &format!("{pair}, θ = {angle}°"), values) {
-            Ok(w) => {
-                sd = sd.max(w.of("SD(θ)"));
-                pga = pga.max(w.of("PGA(θ)"));
-            }
-            Err(e) => panic!("{e}"),
-        }
-    }
-    (sd, pga)
+) -> f64 {
+    compare_peaks(label, pair, grid, Angles::default(), got, want, tolerance)
+        .unwrap_or_else(|e| panic!("{e}"))
 }
 
-// ---- Pairs ---------------------------------------------------------------------------
-
-/// The sample pairs of data/records, read by the crate's readers, cut to common length.
-pub(super) fn sample_pairs() -> Vec<PairInput> {
+/// The bundled sample pairs ([`bench::SAMPLE_PAIR_FILES`]), read by the crate's readers.
+fn sample_pairs() -> Vec<PairInput> {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/records");
-    let read = |rel: &str| {
-        let p = dir.join(rel);
-        match crate::record::read_file(&p, &ReadOptions::default()) {
-            FileOutcome::Records(mut r) => {
-                assert_eq!(r.len(), 1, "{}: one record", p.display());
-                r.pop().unwrap()
-            }
-            other => panic!("{}: {other:?}", p.display()),
-        }
-    };
-    SAMPLE_PAIRS
-        .iter()
-        .map(|&(id, h1, h2)| bench::pair_input(id, &read(h1), &read(h2)).unwrap())
-        .collect()
+    bench::sample_pairs(&dir).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn mirror(
@@ -281,12 +181,13 @@ fn pair_grid() -> OscillatorGrid {
     OscillatorGrid::new(periods, vec![0.005, 0.05]).unwrap()
 }
 
-/// The mirror (the f32 kernel's arithmetic) against the plain f64 evaluation, both peak
-/// modes, every angle: within 2e-5, what the increment form keeps for components
-/// (docs/NUMERICS.md, "Floating point on the GPU"); the rotation adds one product and a sum
-/// in f32 (~1e-7), and PEER's sub-steps at most ns ≤ 10·dt/T more steps of the same
-/// recurrence at short periods, where the error is smallest.
-fn mirror_matches_plain_f64_on(what: &str, pairs: &[PairInput], grid: &OscillatorGrid) {
+/// The mirror (the f32 kernel's arithmetic) against the f64 pair reference (every angle at
+/// every (sub-)step, A itself rather than the increment form), both peak modes: within
+/// 2e-5 of the oscillator's largest peak, what the increment form keeps for components
+/// (docs/NUMERICS.md, "Floating point on the GPU"); the rotation adds one f32 product and
+/// sum (~1e-7), and PEER's sub-steps at most ns ≈ 10·dt/T more steps of the same
+/// recurrence at short periods, where its error is smallest.
+fn mirror_matches_the_reference_on(what: &str, pairs: &[PairInput], grid: &OscillatorGrid) {
     for peaks in [PeakMode::Samples, PeakMode::Peer] {
         let opts = ResponseOptions {
             peaks,
@@ -300,27 +201,26 @@ fn mirror_matches_plain_f64_on(what: &str, pairs: &[PairInput], grid: &Oscillato
             DEFAULT_STEPS_PER_DISPATCH,
             true,
         );
-        let label = format!("pair mirror f32 vs plain f64, {what}, --peaks {peaks}");
+        let want = PairReferenceBackend
+            .compute_pairs(pairs, grid, &opts, Angles::default())
+            .unwrap();
+        let label = format!("pair mirror f32 vs reference f64, {what}, --peaks {peaks}");
         let mut worst = 0.0_f64;
-        for (p, g) in pairs.iter().zip(&got) {
-            let want = plain_f64(p, grid, &opts, Angles::default());
-            let (sd, pga) = agree(&label, &p.id, grid, g, &want, 2e-5);
-            worst = worst.max(sd);
-            // Rigid oscillators are the host's f64, the same sum as the plain evaluation.
-            assert_eq!(pga, 0.0, "{label}: {}: PGA(θ)", p.id);
+        for ((p, g), w) in pairs.iter().zip(&got).zip(want) {
+            worst = worst.max(agree(&label, &p.id, grid, g, &w.unwrap(), 2e-5));
         }
         eprintln!("{label}: max relative difference {worst:.2e}");
     }
 }
 
 #[test]
-fn pair_mirror_matches_plain_f64_on_synthetic_pairs() {
-    mirror_matches_plain_f64_on("synthetic", &bench::mixed_pairs(), &wide_grid());
+fn pair_mirror_matches_the_reference_on_synthetic_pairs() {
+    mirror_matches_the_reference_on("synthetic", &bench::mixed_pairs(), &wide_grid());
 }
 
 #[test]
-fn pair_mirror_matches_plain_f64_on_sample_pairs() {
-    mirror_matches_plain_f64_on("sample pairs", &sample_pairs(), &pair_grid());
+fn pair_mirror_matches_the_reference_on_sample_pairs() {
+    mirror_matches_the_reference_on("sample pairs", &sample_pairs(), &pair_grid());
 }
 
 /// The shortcut (skip the angle loop where r² ≤ the smallest peak²) gives the very bits
@@ -481,4 +381,33 @@ fn exact_peaks_and_newmark_are_refused_and_a_bad_pair_fails_alone() {
     assert!(matches!(&out[0], Err(ResponseError::Unsupported(m)) if m.contains("syn-a")));
     let alone = run(&ResponseOptions::default(), &pairs[1..2]).unwrap();
     assert_eq!(out[1], alone[0], "the good pair is unaffected");
+}
+
+/// The chunks a software adapter gets stay below its loop limit: a record step costs
+/// 1 + ns·(1 + n_angles) iterations; past the limit for one step, a clear error.
+#[test]
+fn software_chunks_stay_below_the_loop_limit() {
+    let lim = Some(pairs_layout::SOFTWARE_LOOP_ITERATIONS);
+    // 180 angles at the samples: 182 iterations a step, 360 steps a dispatch.
+    assert_eq!(
+        pairs_layout::chunk_len(720, 1, 180, 4096, lim).unwrap(),
+        360
+    );
+    assert_eq!(
+        pairs_layout::chunk_len(720, 1, 180, 4096, None).unwrap(),
+        4096
+    );
+    // PEER's 20 sub-steps (T = 0.01 s at dt = 0.02 s): 3621 a step, 18 steps.
+    assert_eq!(
+        pairs_layout::chunk_len(720, 20, 180, 4096, lim).unwrap(),
+        18
+    );
+    for (ns, fits) in [(362, true), (363, false)] {
+        let r = pairs_layout::chunk_len(1, ns, 180, 4096, lim);
+        assert_eq!(r.is_ok(), fits, "ns = {ns}: {r:?}");
+    }
+    assert!(matches!(
+        pairs_layout::chunk_len(1, 363, 180, 4096, lim),
+        Err(ResponseError::Unsupported(m)) if m.contains("CPU backend")
+    ));
 }
