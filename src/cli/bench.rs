@@ -114,6 +114,12 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
             c.0.steps_per_s() / r.0.steps_per_s()
         );
     }
+    if let (Some(c), Some(g)) = (
+        figures.iter().find(|(f, _)| f.label == "cpu"),
+        figures.iter().find(|(f, _)| f.label == "gpu"),
+    ) {
+        println!("gpu / cpu: {:.2}x", g.0.steps_per_s() / c.0.steps_per_s());
+    }
     Ok(Outcome::AllGood)
 }
 
@@ -160,13 +166,21 @@ fn time_pairs(
 ) -> anyhow::Result<()> {
     let mut figures: Vec<(Figure, String)> = Vec::new();
     for name in args.backend.split(',').map(str::trim) {
+        let gpu;
         let (backend, subset): (&dyn PairBackend, usize) = match name {
             "reference" => (
                 &PairReferenceBackend,
                 pairs.len().div_ceil(reference_one_in),
             ),
             "cpu" => (&CpuBackend, pairs.len()),
-            other => anyhow::bail!("--backend '{other}' with --pairs: measure reference or cpu"),
+            "gpu" => {
+                gpu = GpuBackend::new(args.precision).context("--backend gpu")?;
+                println!("adapter: {}", gpu.adapter());
+                (&gpu, pairs.len())
+            }
+            other => {
+                anyhow::bail!("--backend '{other}' with --pairs: measure reference, cpu or gpu")
+            }
         };
         let f = bench::time_pair_backend(
             name,
@@ -210,6 +224,12 @@ fn time_pairs(
             h.lane_steps,
             pct(h.raises)
         );
+    }
+    if let (Some(c), Some(g)) = (
+        figures.iter().find(|(f, _)| f.label == "cpu"),
+        figures.iter().find(|(f, _)| f.label == "gpu"),
+    ) {
+        println!("gpu / cpu: {:.2}x", g.0.steps_per_s() / c.0.steps_per_s());
     }
     Ok(())
 }
