@@ -36,11 +36,14 @@ struct Span {
 }
 
 // Keep in sync with `OscF32` / `OscF64` in src/response/gpu/layout.rs
-// (48 bytes for f32; 88 for f64, whose members need 8-byte alignment: hence `pad`).
-// Coefficients from coefficients::exact, computed on the host in f64.
+// (48 bytes for f32; 88 for f64, whose members need 8-byte alignment: `ns` beside
+// `record` keeps them so). Coefficients from coefficients::exact for the sub-step dt/ns,
+// computed on the host in f64.
 struct Osc {
     record: u32,
-    pad: u32,
+    // Sub-steps per record step: PEER's ns under `--peaks peer`, else 1
+    // (src/response/peak_mode.rs).
+    ns: u32,
     // A − I, row-major.
     a11m1: F,
     a12: F,
@@ -89,17 +92,24 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let end = min(params.step0 + params.nsteps, last);
     var s = states[i];
     var ak = samples[span.offset + params.step0];
+    let inv_ns = F(1.0) / F(o.ns);
     for (var k = params.step0; k < end; k++) {
         let ak1 = samples[span.offset + k + 1u];
-        let du = o.a11m1 * s.u + o.a12 * s.v + o.b0u * ak + o.b1u * ak1;
-        let dv = o.a21 * s.u + o.a22m1 * s.v + o.b0v * ak + o.b1v * ak1;
-        s.u += du;
-        s.v += dv;
-        // Peaks read at the samples, from rest (the reference's convention).
-        let at = -(o.two_xi_omega * s.v + o.omega2 * s.u);
-        s.sd = max(s.sd, abs(s.u));
-        s.sv = max(s.sv, abs(s.v));
-        s.sa = max(s.sa, abs(at));
+        // The step's ns sub-steps, the input on the line from ak to ak1 (exactly ak1 at
+        // the last); peaks read at every sub-step, from rest (the reference's convention).
+        var a0 = ak;
+        for (var j = 1u; j <= o.ns; j++) {
+            let a1 = select(ak + (ak1 - ak) * (F(j) * inv_ns), ak1, j == o.ns);
+            let du = o.a11m1 * s.u + o.a12 * s.v + o.b0u * a0 + o.b1u * a1;
+            let dv = o.a21 * s.u + o.a22m1 * s.v + o.b0v * a0 + o.b1v * a1;
+            s.u += du;
+            s.v += dv;
+            let at = -(o.two_xi_omega * s.v + o.omega2 * s.u);
+            s.sd = max(s.sd, abs(s.u));
+            s.sv = max(s.sv, abs(s.v));
+            s.sa = max(s.sa, abs(at));
+            a0 = a1;
+        }
         ak = ak1;
     }
     states[i] = s;

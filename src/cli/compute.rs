@@ -11,7 +11,9 @@ use quakespec::plot::{Axes, PlotFormat, PlotOptions};
 use quakespec::record::{Format, ReadOptions};
 use quakespec::response::gpu::Precision;
 use quakespec::response::pipeline::BatchBounds;
-use quakespec::response::{AutoBackend, BackendChoice, Method, ResponseOptions, Substeps};
+use quakespec::response::{
+    AutoBackend, BackendChoice, Method, PeakMode, ResponseOptions, Substeps,
+};
 use quakespec::run::interrupt::{self, Interrupt};
 use quakespec::run::shard::Shard;
 use quakespec::run::{self, RunConfig, RunEvent, RunReport};
@@ -46,6 +48,11 @@ pub struct ComputeArgs {
     /// Newmark sub-steps per record step: auto (at least 100 per oscillator period and 4 per sample) or a number.
     #[arg(long, default_value = "auto")]
     pub substeps: String,
+    /// Where peaks are read: peer (PEER NGA-West2's sub-steps, ns = floor(10 dt/T - 0.01) + 1
+    /// per step: the flatfiles' values), samples (at the record's samples only), or exact
+    /// (the continuous-time maximum inside each step; CPU only).
+    #[arg(long, default_value = "peer")]
+    pub peaks: PeakMode,
     /// Length unit of the SD/SV/PSV/PGV/PGD columns: m, cm, mm, in, ft.
     #[arg(long, default_value = "m")]
     pub length_unit: LengthUnit,
@@ -99,7 +106,7 @@ const NOT_RECORD_LINES: usize = 20;
 
 pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
     let cfg = config(&args)?;
-    let backend = AutoBackend::select(args.backend, args.precision, args.method)
+    let backend = AutoBackend::select(args.backend, args.precision, args.method, args.peaks)
         .with_context(|| format!("--backend {}", args.backend))?;
     let interrupt = Interrupt::install().context("cannot install the Ctrl-C handler")?;
     let progress = progress_bar();
@@ -126,7 +133,7 @@ pub fn run(args: ComputeArgs) -> anyhow::Result<Outcome> {
     })
     .with_context(|| format!("compute --out {}", args.out.display()))?;
     progress.finish_and_clear();
-    eprintln!("{}", summary(&report));
+    eprintln!("{}", summary(&report, args.peaks));
     Ok(outcome(&report, cfg.shard.count))
 }
 
@@ -169,8 +176,8 @@ fn config(args: &ComputeArgs) -> anyhow::Result<RunConfig> {
     })
 }
 
-/// The closing line: what was done, how fast, on what.
-fn summary(r: &RunReport) -> String {
+/// The closing line: what was done, how fast, on what, and where peaks were read.
+fn summary(r: &RunReport, peaks: PeakMode) -> String {
     let carried = if r.carried_over > 0 {
         format!(
             " ({} computed, {} carried over from the interrupted run)",
@@ -187,13 +194,14 @@ fn summary(r: &RunReport) -> String {
         None => String::new(),
     };
     format!(
-        "{stopped}{} records done{carried}, {} failed, {} not records; {} oscillator-steps in {:.3} s = {:.3e} oscillator-steps/s; backend {} ({})",
+        "{stopped}{} records done{carried}, {} failed, {} not records; {} oscillator-steps in {:.3} s = {:.3e} oscillator-steps/s; peaks read: {}; backend {} ({})",
         r.records(),
         r.failed,
         r.not_records,
         r.oscillator_steps,
         r.seconds,
         r.oscillator_steps as f64 / r.seconds.max(1e-9),
+        peaks_read(peaks),
         r.backend,
         r.backend_reason
     )
@@ -234,9 +242,17 @@ fn response_options(args: &ComputeArgs) -> anyhow::Result<ResponseOptions> {
         method: args.method,
         tail_s: args.tail,
         substeps,
-        // `--peaks` arrives with the backends that read it (issue 10).
-        peaks: Default::default(),
+        peaks: args.peaks,
     })
+}
+
+/// The summary line's words for where peaks were read.
+fn peaks_read(peaks: PeakMode) -> &'static str {
+    match peaks {
+        PeakMode::Peer => "peer (PEER NGA-West2's sub-steps)",
+        PeakMode::Samples => "samples (at the record's samples)",
+        PeakMode::Exact => "exact (continuous-time maximum)",
+    }
 }
 
 fn progress_bar() -> indicatif::ProgressBar {

@@ -6,6 +6,15 @@
 //! turns the lane loop into SIMD (AVX-512/AVX2 where the CPU has them, chosen at run
 //! time). The arithmetic per lane is the reference's recurrence with the multiply-adds
 //! fused where the CPU has FMA, so results equal the reference's to rounding.
+//!
+//! Where peaks are read (`--peaks`): `samples` and `peer` share the block loop. For `peer`
+//! the lanes of a block share PEER's sub-step count ns (periods differ in ns, so the
+//! oscillators are grouped by it before they are cut into blocks), the coefficients are
+//! those of the sub-step dt/ns, and the loop over sub-steps runs inside the loop over
+//! samples, the input interpolated as the reference does ([`reference::interpolate`]).
+//! `exact` runs one oscillator at a time: the recurrence, and at each step a cheap bound
+//! ([`WithinStep::exceeds`]) that says whether the step could raise a running peak; only
+//! those steps get the root finding of [`WithinStep::extremum`].
 
 use std::borrow::Cow;
 use std::collections::HashMap;
@@ -15,10 +24,13 @@ use rayon::prelude::*;
 
 use super::coefficients;
 use super::newmark;
+use super::reference;
+use super::within_step::{Quantity, WithinStep};
 use super::{
-    Backend, Method, Peaks, RecordPeaks, ResponseError, ResponseOptions, excitation, rigid_peaks,
+    Backend, Method, PeakMode, Peaks, RecordPeaks, ResponseError, ResponseOptions, excitation,
+    rigid_peaks,
 };
-use crate::grid::OscillatorGrid;
+use crate::grid::{Oscillator, OscillatorGrid};
 use crate::record::Record;
 
 /// Oscillators advanced together in the inner loop: 16 f64 = two AVX-512 or four AVX2
@@ -38,6 +50,8 @@ struct Block {
     b1v: [f64; LANES],
     two_xi_omega: [f64; LANES],
     omega2: [f64; LANES],
+    /// Sub-steps per sample, shared by every lane (1 for `samples`, PEER's ns for `peer`).
+    ns: u32,
     /// Grid indices of the lanes; `None` for padding lanes.
     index: [Option<usize>; LANES],
 }
@@ -55,22 +69,34 @@ impl Block {
             b1v: [0.0; LANES],
             two_xi_omega: [0.0; LANES],
             omega2: [0.0; LANES],
+            ns: 1,
             index: [None; LANES],
         }
     }
 }
 
-/// Blocks for every oscillator of the grid with T > 0, at step `dt_s`.
-fn blocks(grid: &OscillatorGrid, dt_s: f64) -> Vec<Block> {
-    let dynamic: Vec<usize> = (0..grid.len())
-        .filter(|&i| grid.oscillator(i).period_s > 0.0)
-        .collect();
-    dynamic
-        .chunks(LANES)
-        .map(|chunk| {
+/// Blocks for every oscillator of the grid with T > 0, at step `dt_s`, peaks read as
+/// `mode` says (`samples` or `peer`): oscillators of one sub-step count share blocks.
+fn blocks(grid: &OscillatorGrid, dt_s: f64, mode: PeakMode) -> Vec<Block> {
+    let mut by_ns: Vec<(u32, Vec<usize>)> = Vec::new();
+    for i in 0..grid.len() {
+        let o = grid.oscillator(i);
+        if o.period_s > 0.0 {
+            let ns = mode.substeps(o.period_s, dt_s);
+            match by_ns.iter_mut().find(|(n, _)| *n == ns) {
+                Some((_, v)) => v.push(i),
+                None => by_ns.push((ns, vec![i])),
+            }
+        }
+    }
+    by_ns
+        .iter()
+        .flat_map(|(ns, ids)| ids.chunks(LANES).map(move |c| (*ns, c)))
+        .map(|(ns, chunk)| {
             let mut b = Block::empty();
+            b.ns = ns;
             for (l, &i) in chunk.iter().enumerate() {
-                let c = coefficients::exact(grid.oscillator(i), dt_s);
+                let c = coefficients::exact(grid.oscillator(i), dt_s / ns as f64);
                 let a = c.a();
                 b.a11[l] = a[0][0];
                 b.a12[l] = a[0][1];
@@ -117,8 +143,7 @@ fn run_block_generic<const FMA: bool>(b: &Block, accel: &[f64]) -> [[f64; LANES]
     let mut sd = [0.0_f64; LANES];
     let mut sv = [0.0_f64; LANES];
     let mut sa = [0.0_f64; LANES];
-    for w in accel.windows(2) {
-        let (ak, ak1) = (w[0], w[1]);
+    let mut advance = |ak: f64, ak1: f64| {
         for l in 0..LANES {
             let load_u = madd::<FMA>(b.b0u[l], ak, b.b1u[l] * ak1);
             let load_v = madd::<FMA>(b.b0v[l], ak, b.b1v[l] * ak1);
@@ -132,8 +157,61 @@ fn run_block_generic<const FMA: bool>(b: &Block, accel: &[f64]) -> [[f64; LANES]
             sv[l] = max_abs(sv[l], v_next);
             sa[l] = max_abs(sa[l], at);
         }
+    };
+    if b.ns == 1 {
+        for w in accel.windows(2) {
+            advance(w[0], w[1]);
+        }
+    } else {
+        let ns = b.ns;
+        for w in accel.windows(2) {
+            // Sub-steps of the line from w[0] to w[1], the input at each formed as the
+            // reference forms it, so both see the same numbers.
+            let mut a0 = w[0];
+            for j in 1..=ns {
+                let a1 = reference::interpolate(w[0], w[1], j, ns);
+                advance(a0, a1);
+                a0 = a1;
+            }
+        }
     }
     [sd, sv, sa]
+}
+
+/// `--peaks exact` for one oscillator: the recurrence over the samples, its state read at
+/// each, and inside a step only where the step's bound says a running peak could grow
+/// there. Equal to the reference's (which searches every step) to rounding: a step
+/// skipped holds no value above the running peak.
+pub fn exact_oscillator_peaks(osc: Oscillator, dt_s: f64, accel: &[f64]) -> Peaks {
+    if osc.period_s == 0.0 {
+        return rigid_peaks(accel);
+    }
+    let c = coefficients::exact(osc, dt_s);
+    let a = c.a();
+    let within = WithinStep::new(osc, dt_s);
+    let (mut u, mut v) = (0.0_f64, 0.0_f64);
+    let mut peak = [0.0_f64; 3];
+    for w in accel.windows(2) {
+        let (ak, ak1) = (w[0], w[1]);
+        for (q, p) in Quantity::ALL.into_iter().zip(peak.iter_mut()) {
+            if within.exceeds(q, u, v, ak, ak1, *p) {
+                *p = p.max(within.extremum(q, u, v, ak, ak1).value.abs());
+            }
+        }
+        (u, v) = (
+            a[0][0] * u + a[0][1] * v + c.b0[0] * ak + c.b1[0] * ak1,
+            a[1][0] * u + a[1][1] * v + c.b0[1] * ak + c.b1[1] * ak1,
+        );
+        let at = c.two_xi_omega * v + c.omega2 * u;
+        peak[0] = peak[0].max(u.abs());
+        peak[1] = peak[1].max(v.abs());
+        peak[2] = peak[2].max(at.abs());
+    }
+    Peaks {
+        sd_m: peak[0],
+        sv_mps: peak[1],
+        sa_mps2: peak[2],
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -196,14 +274,18 @@ impl CpuBackend {
         records: &[Record],
         grid: &OscillatorGrid,
         tail_s: f64,
+        mode: PeakMode,
     ) -> Vec<RecordPeaks> {
+        if mode == PeakMode::Exact {
+            return self.continuous_batch(records, grid, tail_s);
+        }
         // Coefficients depend on dt only: suites mostly share a handful of time steps, so
         // build each distinct dt's blocks once (1000 records at one dt: 5 % of run time saved).
         let mut by_dt: HashMap<u64, Arc<Vec<Block>>> = HashMap::new();
         for r in records {
             by_dt
                 .entry(r.dt_s.to_bits())
-                .or_insert_with(|| Arc::new(blocks(grid, r.dt_s)));
+                .or_insert_with(|| Arc::new(blocks(grid, r.dt_s, mode)));
         }
         let prepared: Vec<Prepared<'_>> = records
             .par_iter()
@@ -251,6 +333,31 @@ impl CpuBackend {
         }
         out
     }
+
+    /// `--peaks exact`: rayon over all (record, oscillator) pairs, one oscillator at a time
+    /// ([`exact_oscillator_peaks`]).
+    fn continuous_batch(
+        &self,
+        records: &[Record],
+        grid: &OscillatorGrid,
+        tail_s: f64,
+    ) -> Vec<RecordPeaks> {
+        let accel: Vec<Cow<'_, [f64]>> =
+            records.par_iter().map(|r| excitation(r, tail_s)).collect();
+        let tasks: Vec<(usize, usize)> = (0..records.len())
+            .flat_map(|ri| (0..grid.len()).map(move |i| (ri, i)))
+            .collect();
+        let peaks: Vec<Peaks> = tasks
+            .par_iter()
+            .map(|&(ri, i)| {
+                exact_oscillator_peaks(grid.oscillator(i), records[ri].dt_s, &accel[ri])
+            })
+            .collect();
+        peaks
+            .chunks(grid.len().max(1))
+            .map(|c| c.to_vec())
+            .collect()
+    }
 }
 
 impl Backend for CpuBackend {
@@ -271,7 +378,7 @@ impl Backend for CpuBackend {
     ) -> Result<Vec<Result<RecordPeaks, ResponseError>>, ResponseError> {
         match opts.method {
             Method::Exact => Ok(self
-                .exact_batch(records, grid, opts.tail_s)
+                .exact_batch(records, grid, opts.tail_s, opts.peaks)
                 .into_iter()
                 .map(Ok)
                 .collect()),
@@ -291,28 +398,56 @@ mod tests {
     use crate::response::reference::ReferenceBackend;
 
     /// Padding lanes, the rigid oscillator and a grid not a multiple of LANES (24 dynamic
-    /// oscillators: one full block and a padded one): every oscillator equals the
-    /// reference's to 1e-12 relative (FMA changes the rounding of each step by half an ulp;
-    /// the recurrence is stable, so those errors stay ~1e-14).
+    /// oscillators: one full block and a padded one; under `peer` the short periods split
+    /// into blocks of their own sub-step counts, 1 to 20): every oscillator equals the
+    /// reference's to 1e-12 relative in every mode (FMA changes the rounding of each step by
+    /// half an ulp; the recurrence is stable, so those errors stay ~1e-14; `exact` skips
+    /// steps by a bound, the reference searches every step).
     #[test]
     fn fast_equals_reference_on_synthetic_records() {
         let grid = OscillatorGrid::new(
-            vec![0.0, 0.01, 0.05, 0.1, 0.3, 1.0, 2.5, 7.0, 20.0],
-            vec![0.0, 0.05, 0.3],
+            vec![0.0, 0.01, 0.012, 0.05, 0.1, 0.3, 1.0, 2.5, 7.0, 20.0],
+            vec![0.0, 0.05, 0.3, 2.0],
         )
         .unwrap();
         let recs = vec![
             broadband_record("a", 3000, 0.005, 1),
             broadband_record("b", 1200, 0.02, 2),
         ];
-        let opts = ResponseOptions {
-            tail_s: 1.0,
-            ..Default::default()
-        };
-        let fast = CpuBackend.compute_all(&recs, &grid, &opts).unwrap();
-        let slow = ReferenceBackend.compute_all(&recs, &grid, &opts).unwrap();
-        if let Err(e) = compare::batches("fast vs reference", &recs, &grid, &fast, &slow, 1e-12) {
-            panic!("{e}");
+        for peaks in [PeakMode::Samples, PeakMode::Peer, PeakMode::Exact] {
+            let opts = ResponseOptions {
+                tail_s: 1.0,
+                peaks,
+                ..Default::default()
+            };
+            let fast = CpuBackend.compute_all(&recs, &grid, &opts).unwrap();
+            let slow = ReferenceBackend.compute_all(&recs, &grid, &opts).unwrap();
+            let label = format!("fast vs reference, --peaks {peaks}");
+            match compare::batches(&label, &recs, &grid, &fast, &slow, 1e-12) {
+                Ok(worst) => eprintln!("{label}: {worst}"),
+                Err(e) => panic!("{e}"),
+            }
         }
+    }
+
+    /// Blocks share a sub-step count: under `peer` at dt = 0.01 s, T = 0.01 s (ns = 10),
+    /// 0.02 s (5) and 0.5 s (1) land in three blocks, each with its own ns and the
+    /// coefficients of dt/ns.
+    #[test]
+    fn peer_blocks_group_by_substeps() {
+        let grid = OscillatorGrid::new(vec![0.01, 0.5, 0.02], vec![0.05]).unwrap();
+        let bs = blocks(&grid, 0.01, PeakMode::Peer);
+        let got: Vec<(u32, Vec<usize>)> = bs
+            .iter()
+            .map(|b| (b.ns, b.index.iter().flatten().copied().collect()))
+            .collect();
+        assert_eq!(got, vec![(10, vec![0]), (1, vec![1]), (5, vec![2])]);
+        let c = coefficients::exact(grid.oscillator(2), 0.01 / 5.0);
+        assert_eq!(bs[2].b1u[0], c.b1[0]);
+        assert!(
+            blocks(&grid, 0.01, PeakMode::Samples)
+                .iter()
+                .all(|b| b.ns == 1)
+        );
     }
 }

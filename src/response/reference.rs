@@ -2,30 +2,64 @@
 //! Everything else is tested against it; it is tested against closed forms.
 
 use super::coefficients::{self, Coefficients};
-use super::{Backend, Peaks, RecordPeaks, ResponseError, ResponseOptions, excitation, rigid_peaks};
+use super::within_step::WithinStep;
+use super::{
+    Backend, PeakMode, Peaks, RecordPeaks, ResponseError, ResponseOptions, excitation, rigid_peaks,
+};
 use crate::grid::{Oscillator, OscillatorGrid};
 use crate::record::Record;
 
 /// Peaks of one oscillator under `accel_mps2` sampled at `dt_s`, from rest, by the exact
-/// recurrence x[k+1] = A x[k] + B0 a[k] + B1 a[k+1]. Peaks are read at the samples,
-/// k = 0 … n−1 (PEER's convention).
-pub fn oscillator_peaks(osc: Oscillator, dt_s: f64, accel_mps2: &[f64]) -> Peaks {
+/// recurrence x[k+1] = A x[k] + B0 a[k] + B1 a[k+1], read where `mode` says
+/// (docs/NUMERICS.md, "Where peaks are read"):
+///
+/// - `Samples`: at the samples k = 1 … n−1 (the state at k = 0 is rest).
+/// - `Peer`: each step is split into ns = [`super::peak_mode::peer_substeps`] sub-steps
+///   h = dt/ns, the input interpolated linearly between a[k] and a[k+1]; the recurrence
+///   with h's coefficients advances the state and peaks are read at every sub-step.
+/// - `Exact`: the continuous-time maximum inside every step ([`WithinStep`]), its ends
+///   included.
+pub fn oscillator_peaks(osc: Oscillator, dt_s: f64, accel_mps2: &[f64], mode: PeakMode) -> Peaks {
     if osc.period_s == 0.0 {
         return rigid_peaks(accel_mps2);
     }
-    let c: Coefficients = coefficients::exact(osc, dt_s);
+    let ns = mode.substeps(osc.period_s, dt_s);
+    let h = dt_s / ns as f64;
+    let c: Coefficients = coefficients::exact(osc, h);
     let a = c.a();
+    let within = (mode == PeakMode::Exact).then(|| WithinStep::new(osc, dt_s));
     let (mut u, mut v) = (0.0_f64, 0.0_f64);
     let mut peaks = Peaks::default();
     for k in 0..accel_mps2.len().saturating_sub(1) {
-        (u, v) = step(&a, &c, (u, v), accel_mps2[k], accel_mps2[k + 1]);
-        // Absolute acceleration u'' + a_g = −(2ξω u' + ω² u), from the equation of motion.
-        let at = -(c.two_xi_omega * v + c.omega2 * u);
-        peaks.sd_m = peaks.sd_m.max(u.abs());
-        peaks.sv_mps = peaks.sv_mps.max(v.abs());
-        peaks.sa_mps2 = peaks.sa_mps2.max(at.abs());
+        let (ak, ak1) = (accel_mps2[k], accel_mps2[k + 1]);
+        if let Some(w) = &within {
+            let p = w.max_abs(u, v, ak, ak1);
+            peaks.sd_m = peaks.sd_m.max(p.sd_m);
+            peaks.sv_mps = peaks.sv_mps.max(p.sv_mps);
+            peaks.sa_mps2 = peaks.sa_mps2.max(p.sa_mps2);
+        }
+        for j in 0..ns {
+            let (a0, a1) = (interpolate(ak, ak1, j, ns), interpolate(ak, ak1, j + 1, ns));
+            (u, v) = step(&a, &c, (u, v), a0, a1);
+            // Absolute acceleration u'' + a_g = −(2ξω u' + ω² u), from the equation of motion.
+            let at = -(c.two_xi_omega * v + c.omega2 * u);
+            peaks.sd_m = peaks.sd_m.max(u.abs());
+            peaks.sv_mps = peaks.sv_mps.max(v.abs());
+            peaks.sa_mps2 = peaks.sa_mps2.max(at.abs());
+        }
     }
     peaks
+}
+
+/// The input at sub-step `j` of `ns` on the line from `ak` to `ak1`: ak + (ak1 − ak)·j/ns,
+/// exactly ak at j = 0 and ak1 at j = ns (every backend forms it this way).
+#[inline(always)]
+pub fn interpolate(ak: f64, ak1: f64, j: u32, ns: u32) -> f64 {
+    if j == ns {
+        ak1
+    } else {
+        ak + (ak1 - ak) * (j as f64 / ns as f64)
+    }
 }
 
 /// One step of the recurrence, x[k+1] = A x[k] + B0 a[k] + B1 a[k+1], with x = (u, u') and
@@ -42,7 +76,7 @@ fn step(a: &[[f64; 2]; 2], c: &Coefficients, (u, v): (f64, f64), ak: f64, ak1: f
 pub fn record_peaks(record: &Record, grid: &OscillatorGrid, opts: &ResponseOptions) -> RecordPeaks {
     let accel = excitation(record, opts.tail_s);
     grid.oscillators()
-        .map(|osc| oscillator_peaks(osc, record.dt_s, &accel))
+        .map(|osc| oscillator_peaks(osc, record.dt_s, &accel, opts.peaks))
         .collect()
 }
 
@@ -93,10 +127,13 @@ mod tests {
     /// A step of constant acceleration a0 from rest (docs/NUMERICS.md, "The oscillator"): the peak displacement is
     /// (a0/ω²)(1 + exp(−πξ/√(1−ξ²))), reached at t = π/ω_d. Piecewise-linear input represents
     /// a step exactly, so sampling the time of the peak exactly (π/ω_d a multiple of dt)
-    /// must reproduce it to rounding.
+    /// must reproduce it to rounding, in every mode (the peak is at a sample).
     #[test]
     fn step_input_peak_displacement() {
-        for &z in &[0.0, 0.02, 0.05, 0.2] {
+        for (z, mode) in [0.0, 0.02, 0.05, 0.2]
+            .into_iter()
+            .flat_map(|z| [PeakMode::Samples, PeakMode::Peer, PeakMode::Exact].map(|m| (z, m)))
+        {
             let a0 = 1.7;
             // Choose T so that t_peak = π/ω_d = 200 dt exactly.
             let dt = 0.005;
@@ -112,14 +149,80 @@ mod tests {
                 },
                 dt,
                 &accel,
+                mode,
             );
             let expected = a0 / (w * w) * (1.0 + (-PI * z / (1.0 - z * z).sqrt()).exp());
             let rel = (p.sd_m - expected).abs() / expected;
             assert!(
                 rel < 1e-12,
-                "z={z}: SD {} vs closed form {expected} (rel {rel:e})",
+                "z={z} {mode}: SD {} vs closed form {expected} (rel {rel:e})",
                 p.sd_m
             );
+        }
+    }
+
+    /// The same step input with the peak time π/ω_d = 2.5 dt, half-way between samples
+    /// (T ≈ 5 dt): `exact` finds the closed form; `samples` reads at 2 dt and 3 dt, where
+    /// 1 − cos(0.8π) = 1.81 instead of 2 (9.5 % short at this damping); `peer`
+    /// (ns = floor(10/4.99 − 0.01) + 1 = 2 sub-steps) reads at 2.5 dt itself, a sub-step
+    /// instant, so it too finds the closed form.
+    #[test]
+    fn step_input_peak_between_samples() {
+        let (z, a0, dt) = (0.05_f64, 1.7, 0.01);
+        let wd = PI / (2.5 * dt);
+        let w = wd / (1.0 - z * z).sqrt();
+        let osc = Oscillator {
+            period_s: 2.0 * PI / w,
+            damping: z,
+        };
+        assert_eq!(PeakMode::Peer.substeps(osc.period_s, dt), 2);
+        let accel = vec![a0; 50];
+        let expected = a0 / (w * w) * (1.0 + (-PI * z / (1.0 - z * z).sqrt()).exp());
+        let sd = |mode| oscillator_peaks(osc, dt, &accel, mode).sd_m;
+        for mode in [PeakMode::Exact, PeakMode::Peer] {
+            let rel = (sd(mode) - expected).abs() / expected;
+            assert!(
+                rel < 1e-12,
+                "{mode}: SD {} vs closed form {expected}",
+                sd(mode)
+            );
+        }
+        assert!(
+            sd(PeakMode::Samples) < 0.95 * expected,
+            "samples: {} vs {expected}",
+            sd(PeakMode::Samples)
+        );
+    }
+
+    /// `peer` is `samples` on the record resampled linearly to dt/ns: the same states,
+    /// computed by the same recurrence at step dt/ns, so equal to rounding (1e-13).
+    #[test]
+    fn peer_is_samples_on_the_linearly_resampled_record() {
+        let rec = crate::bench::broadband_record("r", 800, 0.01, 3);
+        for &t in &[0.011, 0.02, 0.045, 0.09, 0.3] {
+            let osc = Oscillator {
+                period_s: t,
+                damping: 0.05,
+            };
+            let ns = PeakMode::Peer.substeps(t, rec.dt_s);
+            let fine: Vec<f64> = rec
+                .accel_mps2
+                .windows(2)
+                .flat_map(|w| (0..ns).map(move |j| interpolate(w[0], w[1], j, ns)))
+                .chain(rec.accel_mps2.last().copied())
+                .collect();
+            let peer = oscillator_peaks(osc, rec.dt_s, &rec.accel_mps2, PeakMode::Peer);
+            let resampled = oscillator_peaks(osc, rec.dt_s / ns as f64, &fine, PeakMode::Samples);
+            for (q, a, b) in [
+                ("SD", peer.sd_m, resampled.sd_m),
+                ("SV", peer.sv_mps, resampled.sv_mps),
+                ("SA", peer.sa_mps2, resampled.sa_mps2),
+            ] {
+                assert!(
+                    (a - b).abs() <= 1e-13 * b,
+                    "T={t} ns={ns} {q}: peer {a:e} vs resampled {b:e}"
+                );
+            }
         }
     }
 
@@ -225,6 +328,7 @@ mod tests {
             },
             0.01,
             &accel,
+            PeakMode::Exact,
         );
         assert_eq!(p.sa_mps2, 1.2);
         assert_eq!(p.sd_m, 0.0);

@@ -7,7 +7,8 @@
 //! [`Computed::fallback`], for the caller to print; the library prints nothing.
 //!
 //! `auto` takes the adapter the GPU backend would open (discrete over integrated over
-//! virtual: [`gpu::adapter`]) when the exact method is asked for, and the CPU otherwise:
+//! virtual: [`gpu::adapter`]) when the exact method is asked for with peaks read at the
+//! samples or PEER's sub-steps, and the CPU otherwise (Newmark, `--peaks exact`):
 //! when there is no adapter, when the GPU cannot start, and when the only adapter is a
 //! software one (lavapipe and the like run the kernel on the CPU, ~7× slower than the CPU
 //! backend itself; README, Benchmarks), unless [`gpu::ADAPTER_ENV`] names an adapter:
@@ -18,7 +19,7 @@ use std::sync::OnceLock;
 
 use super::cpu::CpuBackend;
 use super::gpu::{self, AdapterSummary, GpuBackend, GpuError, Precision};
-use super::{Backend, Method, RecordPeaks, ResponseError, ResponseOptions};
+use super::{Backend, Method, PeakMode, RecordPeaks, ResponseError, ResponseOptions};
 use crate::grid::OscillatorGrid;
 use crate::record::Record;
 
@@ -49,6 +50,8 @@ pub enum SelectError {
          (or auto) backend for {method}"
     )]
     MethodNotOnGpu { method: Method },
+    #[error("{}", gpu::PEAKS_EXACT_NOT_ON_GPU)]
+    PeaksNotOnGpu,
     #[error(transparent)]
     Gpu(#[from] GpuError),
 }
@@ -106,18 +109,22 @@ impl fmt::Debug for AutoBackend {
 
 impl AutoBackend {
     /// Chooses the backend for `choice` (see the module docs for `auto`'s rules): `gpu`
-    /// fails with the reason when the GPU cannot run `method` or cannot start; `auto` and
-    /// `cpu` always give a backend.
+    /// fails with the reason when the GPU cannot run `method` or read `peaks` there, or
+    /// cannot start; `auto` and `cpu` always give a backend.
     pub fn select(
         choice: BackendChoice,
         precision: Precision,
         method: Method,
+        peaks: PeakMode,
     ) -> Result<Self, SelectError> {
         match choice {
             BackendChoice::Cpu => Ok(Self::cpu("asked for")),
             BackendChoice::Gpu => {
                 if method != Method::Exact {
                     return Err(SelectError::MethodNotOnGpu { method });
+                }
+                if peaks == PeakMode::Exact {
+                    return Err(SelectError::PeaksNotOnGpu);
                 }
                 Ok(AutoBackend {
                     primary: Box::new(GpuBackend::new(precision)?),
@@ -128,7 +135,7 @@ impl AutoBackend {
             }
             BackendChoice::Auto => {
                 let forced = std::env::var_os(gpu::ADAPTER_ENV).is_some();
-                let adapter = match auto_adapter(method, gpu::probe_adapter(), forced) {
+                let adapter = match auto_adapter(method, peaks, gpu::probe_adapter(), forced) {
                     Ok(a) => a,
                     Err(why) => return Ok(Self::cpu(format!("auto: {why}"))),
                 };
@@ -243,11 +250,15 @@ impl Backend for AutoBackend {
 /// `auto`'s rule on what the probe found: the adapter to open, or why the CPU runs instead.
 fn auto_adapter(
     method: Method,
+    peaks: PeakMode,
     probed: Result<AdapterSummary, GpuError>,
     adapter_named: bool,
 ) -> Result<AdapterSummary, String> {
     if method != Method::Exact {
         return Err(format!("{method} runs on the CPU"));
+    }
+    if peaks == PeakMode::Exact {
+        return Err("--peaks exact runs on the CPU".into());
     }
     let adapter = probed.map_err(|e| e.to_string())?;
     if adapter.is_software() && !adapter_named {
@@ -294,7 +305,7 @@ mod tests {
     fn auto_takes_a_hardware_gpu_for_the_exact_method() {
         for t in ["DiscreteGpu", "IntegratedGpu", "VirtualGpu"] {
             assert_eq!(
-                auto_adapter(Method::Exact, Ok(adapter(t)), false),
+                auto_adapter(Method::Exact, PeakMode::Peer, Ok(adapter(t)), false),
                 Ok(adapter(t))
             );
         }
@@ -303,30 +314,49 @@ mod tests {
     #[test]
     fn auto_keeps_the_cpu_for_newmark_no_adapter_and_a_software_adapter() {
         for m in [Method::NewmarkAverage, Method::NewmarkLinear] {
-            let why = auto_adapter(m, Ok(adapter("DiscreteGpu")), false).unwrap_err();
+            let why =
+                auto_adapter(m, PeakMode::Peer, Ok(adapter("DiscreteGpu")), false).unwrap_err();
             assert_eq!(why, format!("{m} runs on the CPU"));
+        }
+        // The continuous-time maximum is the CPU's, however good the GPU.
+        let why = auto_adapter(
+            Method::Exact,
+            PeakMode::Exact,
+            Ok(adapter("DiscreteGpu")),
+            true,
+        )
+        .unwrap_err();
+        assert_eq!(why, "--peaks exact runs on the CPU");
+        for peaks in [PeakMode::Samples, PeakMode::Peer] {
+            assert!(auto_adapter(Method::Exact, peaks, Ok(adapter("DiscreteGpu")), false).is_ok());
         }
         let none = GpuError::NoAdapter("wgpu found none".into());
         assert_eq!(
-            auto_adapter(Method::Exact, Err(none), false),
+            auto_adapter(Method::Exact, PeakMode::Peer, Err(none), false),
             Err("no GPU adapter: wgpu found none".into())
         );
-        let why = auto_adapter(Method::Exact, Ok(adapter("Cpu")), false).unwrap_err();
+        let why =
+            auto_adapter(Method::Exact, PeakMode::Peer, Ok(adapter("Cpu")), false).unwrap_err();
         assert!(
             why.contains("Test Adapter 1") && why.contains("software"),
             "{why}"
         );
         // Named by QUAKESPEC_GPU_ADAPTER, a software adapter is taken.
         assert_eq!(
-            auto_adapter(Method::Exact, Ok(adapter("Cpu")), true),
+            auto_adapter(Method::Exact, PeakMode::Peer, Ok(adapter("Cpu")), true),
             Ok(adapter("Cpu"))
         );
     }
 
     #[test]
-    fn gpu_refuses_newmark_before_looking_for_an_adapter() {
-        let e = AutoBackend::select(BackendChoice::Gpu, Precision::F32, Method::NewmarkLinear)
-            .unwrap_err();
+    fn gpu_refuses_newmark_and_exact_peaks_before_looking_for_an_adapter() {
+        let e = AutoBackend::select(
+            BackendChoice::Gpu,
+            Precision::F32,
+            Method::NewmarkLinear,
+            PeakMode::Peer,
+        )
+        .unwrap_err();
         assert_eq!(
             e,
             SelectError::MethodNotOnGpu {
@@ -334,7 +364,36 @@ mod tests {
             }
         );
         assert!(e.to_string().contains("newmark-linear"), "{e}");
-        let cpu = AutoBackend::select(BackendChoice::Cpu, Precision::F32, Method::Exact).unwrap();
+        let e = AutoBackend::select(
+            BackendChoice::Gpu,
+            Precision::F32,
+            Method::Exact,
+            PeakMode::Exact,
+        )
+        .unwrap_err();
+        assert_eq!(e, SelectError::PeaksNotOnGpu);
+        let m = e.to_string();
+        assert!(
+            m.contains("--peaks exact") && m.contains("--backend cpu"),
+            "{m}"
+        );
+        // auto with exact peaks: the CPU, whatever adapter there is.
+        let auto = AutoBackend::select(
+            BackendChoice::Auto,
+            Precision::F32,
+            Method::Exact,
+            PeakMode::Exact,
+        )
+        .unwrap();
+        assert_eq!(auto.describe(), CpuBackend.describe());
+        assert!(auto.reason().contains("--peaks exact"), "{}", auto.reason());
+        let cpu = AutoBackend::select(
+            BackendChoice::Cpu,
+            Precision::F32,
+            Method::Exact,
+            PeakMode::Exact,
+        )
+        .unwrap();
         assert_eq!(cpu.reason(), "asked for");
         assert_eq!(cpu.describe(), CpuBackend.describe());
     }

@@ -456,6 +456,21 @@ impl WithinStep {
         energy.min(taylor)
     }
 
+    /// Whether max |f| over the step could exceed `level`: [`WithinStep::bound_abs`] >
+    /// `level`, the cheaper energy bound tried first. `false` is a proof that it does not.
+    pub fn exceeds(
+        &self,
+        quantity: Quantity,
+        u0: f64,
+        v0: f64,
+        a0: f64,
+        a1: f64,
+        level: f64,
+    ) -> bool {
+        let t = self.target(quantity);
+        self.energy_bound(t, u0, v0, a0, a1) > level && self.taylor_bound(t, u0, v0, a0, a1) > level
+    }
+
     /// Energy bound: max|linear part| + √(z0² + z0'²/ω²), and the size of the terms
     /// (for the rounding margin).
     fn energy_bound(&self, t: Target, u0: f64, v0: f64, a0: f64, a1: f64) -> f64 {

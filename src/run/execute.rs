@@ -71,6 +71,7 @@ impl RunConfig {
                 Substeps::Auto => "auto".into(),
                 Substeps::Fixed(n) => n.to_string(),
             },
+            peaks: self.response.peaks.name().into(),
             tail_s: self.response.tail_s,
             length_unit: self.length_unit.to_string(),
             format: self.read.format.map(|f| f.name().to_string()),

@@ -18,6 +18,10 @@ pub struct Settings {
     pub dampings: Vec<f64>,
     pub method: String,
     pub substeps: String,
+    /// Where peaks are read (`--peaks`). A run.json from before the option read them at
+    /// the samples, so that is what a missing field means.
+    #[serde(default = "samples")]
+    pub peaks: String,
     pub tail_s: f64,
     pub length_unit: String,
     pub format: Option<String>,
@@ -46,6 +50,10 @@ impl Settings {
             })
             .collect()
     }
+}
+
+fn samples() -> String {
+    "samples".into()
 }
 
 /// A long list (periods) shown by its length and ends.
@@ -125,6 +133,7 @@ pub(crate) mod tests {
             dampings: vec![0.05],
             method: "exact".into(),
             substeps: "auto".into(),
+            peaks: "peer".into(),
             tail_s: 0.0,
             length_unit: "m".into(),
             format: None,
@@ -171,6 +180,21 @@ pub(crate) mod tests {
             "{d:?}"
         );
         assert!(m.settings.differences(&settings()).is_empty());
+        let mut other = settings();
+        other.peaks = "exact".into();
+        assert_eq!(
+            m.settings.differences(&other),
+            vec!["peaks: \"peer\" here, \"exact\" there".to_string()]
+        );
+    }
+
+    /// A run.json written before `--peaks` existed read its peaks at the samples.
+    #[test]
+    fn settings_without_peaks_read_at_the_samples() {
+        let mut v = serde_json::to_value(settings()).unwrap();
+        v.as_object_mut().unwrap().remove("peaks");
+        let old: Settings = serde_json::from_value(v).unwrap();
+        assert_eq!(old.peaks, "samples");
     }
 
     #[test]

@@ -14,7 +14,7 @@ use bytemuck::{Pod, Zeroable};
 use crate::grid::OscillatorGrid;
 use crate::record::Record;
 use crate::response::coefficients::{self, Coefficients};
-use crate::response::{Peaks, ResponseError, excitation};
+use crate::response::{PeakMode, Peaks, ResponseError, excitation};
 
 /// Per-dispatch uniform. Keep in sync with `struct Params` in shaders/oscillator.wgsl.
 #[repr(C)]
@@ -46,13 +46,16 @@ pub struct Span {
 macro_rules! precision_structs {
     ($osc:ident, $state:ident, $f:ty) => {
         /// One oscillator's coefficients. Keep in sync with `struct Osc` in
-        /// shaders/oscillator.wgsl (`pad` keeps the floats 8-byte aligned for f64).
+        /// shaders/oscillator.wgsl (`ns` beside `record` keeps the floats 8-byte aligned
+        /// for f64).
         #[repr(C)]
         #[derive(Debug, Clone, Copy, PartialEq, Default, Pod, Zeroable)]
         pub struct $osc {
             /// Index into the batch's spans.
             pub record: u32,
-            pub pad: u32,
+            /// Sub-steps per record step (`--peaks peer`: PEER's ns; else 1); the
+            /// coefficients are those of the sub-step dt/ns.
+            pub ns: u32,
             /// A − I, row-major (the increment form, docs/NUMERICS.md).
             pub a11m1: $f,
             pub a12: $f,
@@ -67,12 +70,13 @@ macro_rules! precision_structs {
         }
 
         impl $osc {
-            /// Rounds the f64 coefficients to the kernel's precision (A − I is already
-            /// accurate in f64; rounding it keeps its relative accuracy).
-            pub fn new(record: u32, c: &Coefficients) -> Self {
+            /// Rounds the f64 coefficients (of the sub-step dt/ns) to the kernel's
+            /// precision (A − I is already accurate in f64; rounding it keeps its relative
+            /// accuracy).
+            pub fn new(record: u32, ns: u32, c: &Coefficients) -> Self {
                 $osc {
                     record,
-                    pad: 0,
+                    ns,
                     a11m1: c.a_minus_i[0][0] as $f,
                     a12: c.a_minus_i[0][1] as $f,
                     a21: c.a_minus_i[1][0] as $f,
@@ -122,7 +126,7 @@ pub trait Real: Pod + Default + std::fmt::Debug {
     /// The WGSL type name substituted for `{{FLOAT}}`.
     const WGSL: &'static str;
     fn of(x: f64) -> Self;
-    fn osc(record: u32, c: &Coefficients) -> Self::Osc;
+    fn osc(record: u32, ns: u32, c: &Coefficients) -> Self::Osc;
     fn peaks(s: &Self::State) -> Peaks;
 }
 
@@ -133,8 +137,8 @@ impl Real for f32 {
     fn of(x: f64) -> Self {
         x as f32
     }
-    fn osc(record: u32, c: &Coefficients) -> OscF32 {
-        OscF32::new(record, c)
+    fn osc(record: u32, ns: u32, c: &Coefficients) -> OscF32 {
+        OscF32::new(record, ns, c)
     }
     fn peaks(s: &StateF32) -> Peaks {
         s.peaks()
@@ -148,8 +152,8 @@ impl Real for f64 {
     fn of(x: f64) -> Self {
         x
     }
-    fn osc(record: u32, c: &Coefficients) -> OscF64 {
-        OscF64::new(record, c)
+    fn osc(record: u32, ns: u32, c: &Coefficients) -> OscF64 {
+        OscF64::new(record, ns, c)
     }
     fn peaks(s: &StateF64) -> Peaks {
         s.peaks()
@@ -195,6 +199,8 @@ pub struct Packed<R: Real> {
     pub owners: Vec<(usize, usize)>,
     /// Largest number of steps of any record of the batch (npts − 1).
     pub max_steps: u32,
+    /// Largest sub-step count of any oscillator of the batch (sizes the dispatch chunks).
+    pub max_ns: u32,
 }
 
 impl<R: Real> Packed<R> {
@@ -205,6 +211,7 @@ impl<R: Real> Packed<R> {
             oscs: Vec::new(),
             owners: Vec::new(),
             max_steps: 0,
+            max_ns: 1,
         }
     }
 
@@ -217,11 +224,14 @@ impl<R: Real> Packed<R> {
 /// excitation (record plus `tail_s` of zeros, [`excitation`]) into one samples array per
 /// batch. Rigid oscillators (T = 0) are left out: they need no integration (see
 /// [`crate::response::rigid_peaks`]). A record whose oscillators do not fit one batch is
-/// spread over several, each carrying its samples.
+/// spread over several, each carrying its samples. Each oscillator gets its sub-step
+/// count for `mode` ([`PeakMode::substeps`]; the kernel reads `samples` and `peer` only)
+/// and the coefficients of its sub-step.
 pub fn plan<R: Real>(
     records: &[Record],
     grid: &OscillatorGrid,
     tail_s: f64,
+    mode: PeakMode,
     limits: &BatchLimits,
 ) -> Result<Vec<Packed<R>>, ResponseError> {
     let dynamic: Vec<usize> = (0..grid.len())
@@ -240,7 +250,7 @@ pub fn plan<R: Real>(
         .max(1);
     // Records sharing a time step share coefficients (a set of records from one database
     // usually has two or three distinct steps).
-    let mut by_dt: HashMap<u64, Vec<Coefficients>> = HashMap::new();
+    let mut by_dt: HashMap<u64, Vec<(u32, Coefficients)>> = HashMap::new();
 
     let mut batches = Vec::new();
     let mut cur = Packed::<R>::new();
@@ -260,7 +270,11 @@ pub fn plan<R: Real>(
         let coeffs = by_dt.entry(record.dt_s.to_bits()).or_insert_with(|| {
             dynamic
                 .iter()
-                .map(|&i| coefficients::exact(grid.oscillator(i), record.dt_s))
+                .map(|&i| {
+                    let o = grid.oscillator(i);
+                    let ns = mode.substeps(o.period_s, record.dt_s);
+                    (ns, coefficients::exact(o, record.dt_s / ns as f64))
+                })
                 .collect()
         });
         let mut next = 0; // next of `dynamic` to place
@@ -282,7 +296,9 @@ pub fn plan<R: Real>(
             cur.samples.extend(accel.iter().map(|&a| R::of(a)));
             cur.max_steps = cur.max_steps.max((n - 1) as u32);
             for j in next..next + take {
-                cur.oscs.push(R::osc(span, &coeffs[j]));
+                let (ns, c) = &coeffs[j];
+                cur.max_ns = cur.max_ns.max(*ns);
+                cur.oscs.push(R::osc(span, *ns, c));
                 cur.owners.push((ri, dynamic[j]));
             }
             next += take;
@@ -300,10 +316,12 @@ pub fn plan<R: Real>(
 /// Windows watchdog. 2^28 ≈ 2.7e8 is some 30 ms there.
 pub const MAX_OSC_STEPS_PER_DISPATCH: u64 = 1 << 28;
 
-/// Chunk length for a batch of `n_osc` oscillators: `steps_per_dispatch`, or fewer steps
-/// where the batch is so wide that [`MAX_OSC_STEPS_PER_DISPATCH`] binds.
-pub fn chunk_len(n_osc: u32, steps_per_dispatch: u32) -> u32 {
-    let by_budget = (MAX_OSC_STEPS_PER_DISPATCH / n_osc.max(1) as u64).max(1);
+/// Chunk length for a batch of `n_osc` oscillators of at most `max_ns` sub-steps per step:
+/// `steps_per_dispatch`, or fewer steps where the batch is so wide (or so sub-stepped)
+/// that [`MAX_OSC_STEPS_PER_DISPATCH`], counted in sub-steps, binds.
+pub fn chunk_len(n_osc: u32, max_ns: u32, steps_per_dispatch: u32) -> u32 {
+    let per_step = n_osc.max(1) as u64 * max_ns.max(1) as u64;
+    let by_budget = (MAX_OSC_STEPS_PER_DISPATCH / per_step).max(1);
     (steps_per_dispatch as u64).min(by_budget).max(1) as u32
 }
 

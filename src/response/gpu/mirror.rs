@@ -1,5 +1,6 @@
 //! A plain-Rust mirror of the f32 kernel (shaders/oscillator.wgsl): same names, same loop,
-//! same operation order, same structs and packing ([`super::layout`]). It runs without any
+//! same operation order, same structs and packing ([`super::layout`]). Keep in sync with
+//! the kernel line for line. It runs without any
 //! adapter, so the kernel's arithmetic can be checked against the f64 reference on every
 //! machine, and the kernel itself against the mirror wherever an adapter exists.
 //!
@@ -43,16 +44,26 @@ fn main(
     let end = (params.step0 + params.nsteps).min(last);
     let mut s = states[i];
     let mut ak = samples[(span.offset + params.step0) as usize];
+    let inv_ns = 1.0 / o.ns as f32;
     for k in params.step0..end {
         let ak1 = samples[(span.offset + k + 1) as usize];
-        let du = o.a11m1 * s.u + o.a12 * s.v + o.b0u * ak + o.b1u * ak1;
-        let dv = o.a21 * s.u + o.a22m1 * s.v + o.b0v * ak + o.b1v * ak1;
-        s.u += du;
-        s.v += dv;
-        let at = -(o.two_xi_omega * s.v + o.omega2 * s.u);
-        s.sd = s.sd.max(s.u.abs());
-        s.sv = s.sv.max(s.v.abs());
-        s.sa = s.sa.max(at.abs());
+        let mut a0 = ak;
+        for j in 1..=o.ns {
+            let a1 = if j == o.ns {
+                ak1
+            } else {
+                ak + (ak1 - ak) * (j as f32 * inv_ns)
+            };
+            let du = o.a11m1 * s.u + o.a12 * s.v + o.b0u * a0 + o.b1u * a1;
+            let dv = o.a21 * s.u + o.a22m1 * s.v + o.b0v * a0 + o.b1v * a1;
+            s.u += du;
+            s.v += dv;
+            let at = -(o.two_xi_omega * s.v + o.omega2 * s.u);
+            s.sd = s.sd.max(s.u.abs());
+            s.sv = s.sv.max(s.v.abs());
+            s.sa = s.sa.max(at.abs());
+            a0 = a1;
+        }
         ak = ak1;
     }
     states[i] = s;
@@ -67,13 +78,14 @@ pub fn compute(
     limits: &BatchLimits,
     steps_per_dispatch: u32,
 ) -> Result<Vec<RecordPeaks>, ResponseError> {
+    super::require_sampled_peaks(opts)?;
     let mut out = rigid_filled(records, grid, opts.tail_s);
-    for batch in layout::plan::<f32>(records, grid, opts.tail_s, limits)? {
+    for batch in layout::plan::<f32>(records, grid, opts.tail_s, opts.peaks, limits)? {
         let mut states = vec![StateF32::default(); batch.oscs.len()];
         let (_, _, row_len) = limits.dispatch_shape(batch.n_osc());
         for (step0, nsteps) in layout::chunks(
             batch.max_steps,
-            layout::chunk_len(batch.n_osc(), steps_per_dispatch),
+            layout::chunk_len(batch.n_osc(), batch.max_ns, steps_per_dispatch),
         ) {
             let params = Params {
                 step0,

@@ -36,7 +36,9 @@ use self::adapter::{choose_adapter, new_instance};
 use self::layout::{BatchLimits, Packed, Params, Real};
 use crate::grid::OscillatorGrid;
 use crate::record::Record;
-use crate::response::{Backend, RecordPeaks, ResponseError, ResponseOptions, oscillator_steps};
+use crate::response::{
+    Backend, PeakMode, RecordPeaks, ResponseError, ResponseOptions, oscillator_steps,
+};
 
 /// Invocations per workgroup. Defined here only: [`shader_source`] writes it into the
 /// kernel. 64 is a multiple of every vendor's SIMD width (32 NVIDIA, 64 AMD, 8–32 Intel)
@@ -157,6 +159,7 @@ struct GpuBatch {
     bind_group: wgpu::BindGroup,
     n_osc: u32,
     max_steps: u32,
+    max_ns: u32,
     owners: Vec<(usize, usize)>,
 }
 
@@ -306,6 +309,7 @@ impl GpuBackend {
         opts: &ResponseOptions,
     ) -> Result<Uploaded, ResponseError> {
         super::require_exact(opts, "GPU", "; use the CPU backend")?;
+        require_sampled_peaks(opts)?;
         self.checked(|| {
             let rigid = mirror::rigid_filled(records, grid, opts.tail_s);
             let batches = match self.precision {
@@ -326,10 +330,12 @@ impl GpuBackend {
         grid: &OscillatorGrid,
         opts: &ResponseOptions,
     ) -> Result<Vec<GpuBatch>, ResponseError> {
-        Ok(layout::plan::<R>(records, grid, opts.tail_s, &self.limits)?
-            .iter()
-            .map(|p| self.upload_batch(p))
-            .collect())
+        Ok(
+            layout::plan::<R>(records, grid, opts.tail_s, opts.peaks, &self.limits)?
+                .iter()
+                .map(|p| self.upload_batch(p))
+                .collect(),
+        )
     }
 
     fn upload_batch<R: Real>(&self, p: &Packed<R>) -> GpuBatch {
@@ -389,6 +395,7 @@ impl GpuBackend {
             bind_group,
             n_osc: p.n_osc(),
             max_steps: p.max_steps,
+            max_ns: p.max_ns,
             owners: p.owners.clone(),
         }
     }
@@ -399,7 +406,7 @@ impl GpuBackend {
         let mut first = true;
         for (step0, nsteps) in layout::chunks(
             b.max_steps,
-            layout::chunk_len(b.n_osc, self.steps_per_dispatch),
+            layout::chunk_len(b.n_osc, b.max_ns, self.steps_per_dispatch),
         ) {
             // Staged writes land before the next submission's commands, so each chunk sees
             // its own step0.
@@ -537,6 +544,20 @@ impl GpuBackend {
     }
 }
 
+/// The kernel reads peaks at the samples or at PEER's sub-steps; `--peaks exact` (the
+/// continuous-time maximum, found by root finding inside each step) is the CPU's.
+pub(crate) fn require_sampled_peaks(opts: &ResponseOptions) -> Result<(), ResponseError> {
+    if opts.peaks == PeakMode::Exact {
+        return Err(ResponseError::Unsupported(PEAKS_EXACT_NOT_ON_GPU.into()));
+    }
+    Ok(())
+}
+
+/// Why the GPU refuses `--peaks exact`, and what to do instead.
+pub const PEAKS_EXACT_NOT_ON_GPU: &str = "the gpu backend reads peaks at the samples or at PEER's \
+     sub-steps (--peaks samples or peer), not --peaks exact: use --backend cpu, or auto, \
+     which takes the CPU for exact";
+
 fn lock(faults: &Faults) -> std::sync::MutexGuard<'_, FaultLog> {
     // A panic while holding the lock leaves the log readable; keep reporting.
     faults.lock().unwrap_or_else(|p| p.into_inner())
@@ -644,6 +665,7 @@ impl Backend for GpuBackend {
         opts: &ResponseOptions,
     ) -> Result<Vec<Result<RecordPeaks, ResponseError>>, ResponseError> {
         super::require_exact(opts, "GPU", "; use the CPU backend")?;
+        require_sampled_peaks(opts)?;
         let mut out = mirror::rigid_filled(records, grid, opts.tail_s);
         // One GPU batch resident at a time: upload, dispatch, read back, drop.
         match self.precision {
@@ -662,7 +684,7 @@ impl GpuBackend {
         opts: &ResponseOptions,
         out: &mut [RecordPeaks],
     ) -> Result<(), ResponseError> {
-        for packed in layout::plan::<R>(records, grid, opts.tail_s, &self.limits)? {
+        for packed in layout::plan::<R>(records, grid, opts.tail_s, opts.peaks, &self.limits)? {
             self.checked(|| {
                 let b = self.upload_batch(&packed);
                 self.submit_batch(&b);

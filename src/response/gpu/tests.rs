@@ -116,7 +116,7 @@ fn pod_structs_match_the_wgsl_layout() {
                 $rust,
                 [
                     record,
-                    pad,
+                    ns,
                     a11m1,
                     a12,
                     a21,
@@ -169,25 +169,54 @@ fn f64_on_an_adapter_without_shader_f64_names_the_adapter() {
     assert!(check_precision("x", "Cpu", wgpu::Features::SHADER_F64, Precision::F64).is_ok());
 }
 
-/// The mirror (the f32 kernel's arithmetic) against the f64 reference on `recs`: the
-/// increment form keeps f32 within 2e-5 on long periods and light damping (docs/NUMERICS.md, "Floating point on the GPU").
+/// The mirror (the f32 kernel's arithmetic) against the f64 reference on `recs`, peaks read
+/// at the samples and at PEER's sub-steps: the increment form keeps f32 within 2e-5 on long
+/// periods and light damping (docs/NUMERICS.md, "Floating point on the GPU").
 fn mirror_matches_the_f64_reference_on(what: &str, recs: &[Record]) {
     let grid = wide_grid();
-    let opts = ResponseOptions::default();
-    let got = mirror::compute(
-        recs,
-        &grid,
+    for peaks in [PeakMode::Samples, PeakMode::Peer] {
+        let opts = ResponseOptions {
+            peaks,
+            ..Default::default()
+        };
+        let got = mirror::compute(
+            recs,
+            &grid,
+            &opts,
+            &default_limits(),
+            DEFAULT_STEPS_PER_DISPATCH,
+        )
+        .unwrap();
+        let label = format!("mirror f32 vs reference f64, --peaks {peaks}, {what}");
+        let want = ReferenceBackend.compute_all(recs, &grid, &opts).unwrap();
+        match compare::batches(&label, recs, &grid, &got, &want, 2e-5) {
+            Ok(worst) => eprintln!("{label}: {worst}"),
+            Err(e) => panic!("{e}"),
+        }
+    }
+}
+
+/// `--peaks exact` is the CPU's: the mirror (as the kernel) refuses it with the message
+/// naming the flag and the backends that have it.
+#[test]
+fn peaks_exact_is_refused_with_the_way_out() {
+    let opts = ResponseOptions {
+        peaks: PeakMode::Exact,
+        ..Default::default()
+    };
+    let e = mirror::compute(
+        &mixed_records(),
+        &wide_grid(),
         &opts,
         &default_limits(),
         DEFAULT_STEPS_PER_DISPATCH,
     )
-    .unwrap();
-    let label = format!("mirror f32 vs reference f64, {what}");
-    let want = ReferenceBackend.compute_all(recs, &grid, &opts).unwrap();
-    match compare::batches(&label, recs, &grid, &got, &want, 2e-5) {
-        Ok(worst) => eprintln!("{label}: {worst}"),
-        Err(e) => panic!("{e}"),
-    }
+    .unwrap_err();
+    let m = e.to_string();
+    assert!(
+        m.contains("--peaks exact") && m.contains("--backend cpu") && m.contains("auto"),
+        "{m}"
+    );
 }
 
 #[test]
@@ -207,10 +236,12 @@ fn mirror_matches_the_f64_reference_on_real_records() {
 fn mirror_chunks_and_batch_splits_change_nothing() {
     let grid = wide_grid();
     let recs = mixed_records();
+    // Peer (the default): sub-steps inside the chunks too.
     let opts = ResponseOptions {
         tail_s: 2.0,
         ..Default::default()
     };
+    assert_eq!(opts.peaks, PeakMode::Peer);
     let whole = mirror::compute(&recs, &grid, &opts, &default_limits(), u32::MAX).unwrap();
     let chunked = mirror::compute(&recs, &grid, &opts, &default_limits(), 333).unwrap();
     let small = BatchLimits {
@@ -248,7 +279,7 @@ fn planning_respects_the_limits() {
         max_workgroups_per_dim: 65535,
         workgroup_size: WORKGROUP_SIZE,
     };
-    let plan = layout::plan::<f32>(&recs, &grid, 0.0, &lim).unwrap();
+    let plan = layout::plan::<f32>(&recs, &grid, 0.0, PeakMode::Peer, &lim).unwrap();
     let mut seen = std::collections::HashSet::new();
     for b in &plan {
         assert!((b.oscs.len() * 48) as u64 <= lim.max_binding_bytes);
@@ -260,6 +291,12 @@ fn planning_respects_the_limits() {
         );
         for (o, &owner) in b.oscs.iter().zip(&b.owners) {
             assert_eq!(o.record, 0);
+            // PEER's sub-steps and the sub-step's coefficients.
+            let osc = grid.oscillator(owner.1);
+            assert_eq!(o.ns, PeakMode::Peer.substeps(osc.period_s, 0.01));
+            assert!(b.max_ns >= o.ns);
+            let c = crate::response::coefficients::exact(osc, 0.01 / o.ns as f64);
+            assert_eq!(o.b1u, c.b1[0] as f32);
             assert!(seen.insert(owner), "oscillator {owner:?} placed twice");
         }
     }
@@ -282,6 +319,9 @@ fn planning_respects_the_limits() {
         layout::chunks(10, u32::MAX).collect::<Vec<_>>(),
         vec![(0, 10)]
     );
+    // The watchdog budget counts sub-steps: 2^20 oscillators of 16 sub-steps get 16 steps.
+    assert_eq!(layout::chunk_len(1 << 20, 1, 4096), 256);
+    assert_eq!(layout::chunk_len(1 << 20, 16, 4096), 16);
 }
 
 // ---- Real records ----------------------------------------------------------------------
