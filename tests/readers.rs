@@ -920,7 +920,9 @@ fn orientation_and_location_of_every_sample() {
     use quakespec::record::Orientation;
     let az = |deg: f64| Orientation::azimuth(deg).unwrap();
     let h_unknown = Orientation::Horizontal { azimuth_deg: None };
-    let cases: Vec<(&str, Vec<(Orientation, Option<&str>)>)> = vec![
+    // (file, per channel: orientation and location).
+    type Case<'a> = (&'a str, Vec<(Orientation, Option<&'a str>)>);
+    let cases: Vec<Case> = vec![
         (
             "peer_at2/RSN6_IMPVALL.I_I-ELC180-hor1.AT2",
             vec![(az(180.0), None)],

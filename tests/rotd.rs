@@ -255,7 +255,7 @@ fn closed_forms_one_component_and_equal_components() {
         let single: Vec<f64> = grid
             .oscillators()
             .map(|o| {
-                let p = oscillator_peaks(o, rec.dt_s, &rec.accel_mps2);
+                let p = oscillator_peaks(o, rec.dt_s, &rec.accel_mps2, PeakMode::Samples);
                 if o.period_s == 0.0 { p.sa_mps2 } else { p.sd_m }
             })
             .collect();

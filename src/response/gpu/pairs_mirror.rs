@@ -163,6 +163,10 @@ pub fn compute(
     Ok(out)
 }
 
+/// Per pair, its result so far (an error, or the rigid rows filled), and whether the
+/// batches leave it out.
+pub(super) type HostPart = (Vec<Result<PairPeaks, ResponseError>>, Vec<bool>);
+
 /// What the host does before any batch, for the kernel and the mirror alike: refuses
 /// what the GPU path cannot do (what every pair backend refuses, and `--peaks exact`),
 /// checks each pair ([`PairInput::check`]: a failed pair gets its error, the others go on)
@@ -174,7 +178,7 @@ pub(super) fn host_part(
     grid: &OscillatorGrid,
     opts: &ResponseOptions,
     angles: Angles,
-) -> Result<(Vec<Result<PairPeaks, ResponseError>>, Vec<bool>), ResponseError> {
+) -> Result<HostPart, ResponseError> {
     check_request(opts, angles, "GPU pair")?;
     if opts.peaks == PeakMode::Exact {
         return Err(ResponseError::Unsupported(

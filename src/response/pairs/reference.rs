@@ -171,7 +171,7 @@ mod tests {
         )
         .unwrap();
         for (i, osc) in grid.oscillators().enumerate() {
-            let single = oscillator_peaks(osc, 0.01, &a);
+            let single = oscillator_peaks(osc, 0.01, &a, PeakMode::Samples);
             let sd = if osc.period_s == 0.0 {
                 single.sa_mps2
             } else {
@@ -242,7 +242,7 @@ mod tests {
                 }
             })
             .collect();
-        let single = oscillator_peaks(osc, dt / ns as f64, &fine).sd_m;
+        let single = oscillator_peaks(osc, dt / ns as f64, &fine, PeakMode::Samples).sd_m;
         let zero = vec![0.0; a.len()];
         let cs = Angles { n: 4 }.cos_sin();
         let p = oscillator_angle_peaks(osc, dt, &a, &zero, PeakMode::Peer, &cs).unwrap();
