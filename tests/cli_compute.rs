@@ -55,15 +55,16 @@ fn compute_all_sample_records_writes_every_output() {
         .find(|l| l.starts_with("RSN6_IMPVALL.I_I-ELC180-hor1,"))
         .unwrap();
     let f: Vec<&str> = elc.split(',').collect();
-    assert_eq!(f[4], "5372");
-    assert_eq!(f[5], "0.01");
+    assert_eq!(f[4], "RSN6_IMPVALL.I_I-ELC", "the pair column");
+    assert_eq!(f[5], "5372");
+    assert_eq!(f[6], "0.01");
     assert!(
-        (f[7].parse::<f64>().unwrap() - 0.2808).abs() < 5e-5,
+        (f[8].parse::<f64>().unwrap() - 0.2808).abs() < 5e-5,
         "{elc}"
     );
     // SOURCES.md: PGV 30.93 cm/s by trapezoid integration without baseline correction.
     assert!(
-        (f[8].parse::<f64>().unwrap() - 0.3093).abs() < 5e-4,
+        (f[9].parse::<f64>().unwrap() - 0.3093).abs() < 5e-4,
         "{elc}"
     );
     let per = lines(&out.path().join("records/CE58667_2.csv"));
