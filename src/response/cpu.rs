@@ -37,23 +37,24 @@ use crate::record::Record;
 /// registers per quantity; measured faster than 8 (more independent chains hide latency).
 pub const LANES: usize = 16;
 
-/// One block of oscillators' coefficients, structure of arrays.
+/// One block of oscillators' coefficients, structure of arrays (the pair backend,
+/// `pairs::cpu`, integrates its two components with the same blocks).
 #[derive(Clone)]
-struct Block {
-    a11: [f64; LANES],
-    a12: [f64; LANES],
-    a21: [f64; LANES],
-    a22: [f64; LANES],
-    b0u: [f64; LANES],
-    b0v: [f64; LANES],
-    b1u: [f64; LANES],
-    b1v: [f64; LANES],
-    two_xi_omega: [f64; LANES],
-    omega2: [f64; LANES],
+pub(crate) struct Block {
+    pub(crate) a11: [f64; LANES],
+    pub(crate) a12: [f64; LANES],
+    pub(crate) a21: [f64; LANES],
+    pub(crate) a22: [f64; LANES],
+    pub(crate) b0u: [f64; LANES],
+    pub(crate) b0v: [f64; LANES],
+    pub(crate) b1u: [f64; LANES],
+    pub(crate) b1v: [f64; LANES],
+    pub(crate) two_xi_omega: [f64; LANES],
+    pub(crate) omega2: [f64; LANES],
     /// Sub-steps per sample, shared by every lane (1 for `samples`, PEER's ns for `peer`).
-    ns: u32,
+    pub(crate) ns: u32,
     /// Grid indices of the lanes; `None` for padding lanes.
-    index: [Option<usize>; LANES],
+    pub(crate) index: [Option<usize>; LANES],
 }
 
 impl Block {
@@ -77,7 +78,7 @@ impl Block {
 
 /// Blocks for every oscillator of the grid with T > 0, at step `dt_s`, peaks read as
 /// `mode` says (`samples` or `peer`): oscillators of one sub-step count share blocks.
-fn blocks(grid: &OscillatorGrid, dt_s: f64, mode: PeakMode) -> Vec<Block> {
+pub(crate) fn blocks(grid: &OscillatorGrid, dt_s: f64, mode: PeakMode) -> Vec<Block> {
     let mut by_ns: Vec<(u32, Vec<usize>)> = Vec::new();
     for i in 0..grid.len() {
         let o = grid.oscillator(i);

@@ -38,6 +38,10 @@ use super::{
 use crate::grid::OscillatorGrid;
 use crate::response::cpu::{CpuBackend, LANES, madd, simd_level};
 use crate::response::{PeakMode, ResponseError, ResponseOptions, coefficients};
+// The component backend's blocks (grouped by sub-step count, coefficients for h = dt/ns):
+// both components of a lane share one oscillator's coefficients; padding lanes have all
+// coefficients 0, so their state stays 0 and never passes the skip test.
+use crate::response::cpu::{Block as PairBlock, blocks};
 
 /// Angles are updated in chunks of this many consecutive ones (one AVX-512 register of
 /// f64, two AVX2).
@@ -70,72 +74,6 @@ impl AngleTable {
                 .collect(),
         }
     }
-}
-
-/// One block of oscillators' coefficients (for the sub-step h = dt/ns), structure of arrays.
-#[derive(Clone)]
-struct PairBlock {
-    ns: u32,
-    a11: [f64; LANES],
-    a12: [f64; LANES],
-    a21: [f64; LANES],
-    a22: [f64; LANES],
-    b0u: [f64; LANES],
-    b0v: [f64; LANES],
-    b1u: [f64; LANES],
-    b1v: [f64; LANES],
-    /// Grid indices of the lanes; `None` for padding lanes (all coefficients 0: their
-    /// state stays 0 and never passes the skip test).
-    index: [Option<usize>; LANES],
-}
-
-/// Blocks for every oscillator of the grid with T > 0 at step `dt_s`, grouped by their
-/// sub-step count under `peaks` (in grid order within a group).
-fn blocks(grid: &OscillatorGrid, dt_s: f64, peaks: PeakMode) -> Vec<PairBlock> {
-    let mut by_ns: Vec<(u32, Vec<usize>)> = Vec::new();
-    for i in 0..grid.len() {
-        let osc = grid.oscillator(i);
-        if osc.period_s == 0.0 {
-            continue;
-        }
-        let ns = peaks.substeps(osc.period_s, dt_s);
-        match by_ns.iter_mut().find(|(n, _)| *n == ns) {
-            Some((_, v)) => v.push(i),
-            None => by_ns.push((ns, vec![i])),
-        }
-    }
-    let mut out = Vec::new();
-    for (ns, members) in by_ns {
-        for chunk in members.chunks(LANES) {
-            let mut b = PairBlock {
-                ns,
-                a11: [0.0; LANES],
-                a12: [0.0; LANES],
-                a21: [0.0; LANES],
-                a22: [0.0; LANES],
-                b0u: [0.0; LANES],
-                b0v: [0.0; LANES],
-                b1u: [0.0; LANES],
-                b1v: [0.0; LANES],
-                index: [None; LANES],
-            };
-            for (l, &i) in chunk.iter().enumerate() {
-                let c = coefficients::exact(grid.oscillator(i), dt_s / ns as f64);
-                let a = c.a();
-                b.a11[l] = a[0][0];
-                b.a12[l] = a[0][1];
-                b.a21[l] = a[1][0];
-                b.a22[l] = a[1][1];
-                b.b0u[l] = c.b0[0];
-                b.b0v[l] = c.b0[1];
-                b.b1u[l] = c.b1[0];
-                b.b1v[l] = c.b1[1];
-                b.index[l] = Some(i);
-            }
-            out.push(b);
-        }
-    }
-    out
 }
 
 /// Every angle's peak raised to |x cos θ + y sin θ| where larger (`peaks` padded as
