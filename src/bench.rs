@@ -154,7 +154,28 @@ pub fn time_backend(
     grid: &OscillatorGrid,
     repeats: usize,
 ) -> Result<Figure, ResponseError> {
-    let opts = ResponseOptions::default();
+    time_backend_with(
+        label,
+        backend,
+        records,
+        grid,
+        &ResponseOptions::default(),
+        repeats,
+    )
+}
+
+/// [`time_backend`] with `opts` (another `--peaks`, say). The oscillator-steps counted
+/// are the record's steps, whatever sub-steps the reading takes, so the modes' figures
+/// compare their cost for the same spectrum.
+pub fn time_backend_with(
+    label: &str,
+    backend: &dyn Backend,
+    records: &[Record],
+    grid: &OscillatorGrid,
+    opts: &ResponseOptions,
+    repeats: usize,
+) -> Result<Figure, ResponseError> {
+    let opts = *opts;
     let best = best_of(repeats, || {
         let t = Instant::now();
         std::hint::black_box(backend.compute(records, grid, &opts)?);
@@ -212,9 +233,20 @@ pub fn bench_gpu(
     grid: &OscillatorGrid,
     repeats: usize,
 ) -> Result<GpuBenchFigures, ResponseError> {
-    let opts = ResponseOptions::default();
+    bench_gpu_with(gpu, records, grid, &ResponseOptions::default(), repeats)
+}
+
+/// [`bench_gpu`] with `opts` (`--peaks samples` or `peer`).
+pub fn bench_gpu_with(
+    gpu: &GpuBackend,
+    records: &[Record],
+    grid: &OscillatorGrid,
+    opts: &ResponseOptions,
+    repeats: usize,
+) -> Result<GpuBenchFigures, ResponseError> {
+    let opts = *opts;
     std::hint::black_box(gpu.compute(records, grid, &opts)?);
-    let end_to_end = time_backend("gpu", gpu, records, grid, repeats)?;
+    let end_to_end = time_backend_with("gpu", gpu, records, grid, &opts, repeats)?;
     let uploaded = gpu.upload(records, grid, &opts)?;
     gpu.run_uploaded(&uploaded)?;
     let dispatch = best_of(repeats, || gpu.run_uploaded(&uploaded))?;

@@ -218,7 +218,9 @@ fn rerun_replaces_outputs() {
 }
 
 /// Newmark through the CLI: a fixed sub-step count past the linear-acceleration stability
-/// limit is refused per record (exit 1, message says why); auto works.
+/// limit is refused per record (exit 1, message says why); auto works. Read at the samples:
+/// `--peaks peer` raises Newmark's sub-steps to a multiple of PEER's ns (10 at T = 0.02 s,
+/// dt = 0.02 s), which would make one sub-step stable.
 #[test]
 fn newmark_linear_stability_is_enforced() {
     let out = tempfile::tempdir().unwrap();
@@ -228,6 +230,8 @@ fn newmark_linear_stability_is_enforced() {
             "compute",
             "--method",
             "newmark-linear",
+            "--peaks",
+            "samples",
             "--substeps",
             "1",
             "--periods",
@@ -338,4 +342,74 @@ fn auto_backend_says_why() {
             "{stderr}"
         );
     }
+}
+
+/// `--peaks`: the summary line names the reading; run.json records it; `--resume` with
+/// another reading is refused naming it; `--backend gpu --peaks exact` is refused before any
+/// work, naming the way out. The readings differ where the issue says (T < 10·dt) and
+/// agree from T ≥ 10·dt on (ns = 1 there), in spectra.csv itself.
+#[test]
+fn peaks_option_is_stated_recorded_and_checked() {
+    let rec = common::data("records/peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2");
+    let run = |peaks: &str, dir: &std::path::Path| {
+        quakespec()
+            .args([
+                "compute",
+                "--backend",
+                "cpu",
+                "--periods",
+                "0.03,0.5",
+                "--plots",
+                "none",
+                "--peaks",
+                peaks,
+                "--out",
+            ])
+            .arg(dir)
+            .arg(&rec)
+            .assert()
+    };
+    let mut psa = Vec::new();
+    for (peaks, words) in [
+        ("samples", "peaks read: samples"),
+        ("peer", "peaks read: peer"),
+        ("exact", "peaks read: exact"),
+    ] {
+        let out = tempfile::tempdir().unwrap();
+        run(peaks, out.path())
+            .success()
+            .stderr(predicate::str::contains(words));
+        let json = std::fs::read_to_string(out.path().join("run.json")).unwrap();
+        assert!(json.contains(&format!("\"peaks\": \"{peaks}\"")), "{json}");
+        let rows = lines(&out.path().join("spectra.csv"));
+        let col = |row: &str| row.split(',').nth(7).unwrap().parse::<f64>().unwrap();
+        psa.push((col(&rows[1]), col(&rows[2])));
+        if peaks == "exact" {
+            // Resuming under another reading is refused, naming it.
+            quakespec()
+                .args(["compute", "--backend", "cpu", "--periods", "0.03,0.5"])
+                .args(["--plots", "none", "--resume", "--out"])
+                .arg(out.path())
+                .arg(&rec)
+                .assert()
+                .failure()
+                .stderr(predicate::str::contains("peaks"));
+        }
+    }
+    // T = 0.03 s at dt = 0.02 s: exact > peer > samples; T = 0.5 s ≥ 10·dt: peer = samples.
+    let [(s03, s05), (p03, p05), (e03, e05)] = [psa[0], psa[1], psa[2]];
+    assert!(e03 > p03 && p03 > s03, "T = 0.03 s: {s03} {p03} {e03}");
+    assert_eq!(s05, p05, "T = 0.5 s");
+    assert!(e05 >= p05);
+    let out = tempfile::tempdir().unwrap();
+    quakespec()
+        .args(["compute", "--backend", "gpu", "--peaks", "exact", "--out"])
+        .arg(out.path())
+        .arg(&rec)
+        .assert()
+        .failure()
+        .stderr(
+            predicate::str::contains("--peaks exact")
+                .and(predicate::str::contains("--backend cpu")),
+        );
 }

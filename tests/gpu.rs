@@ -21,7 +21,7 @@ use quakespec::response::cpu::CpuBackend;
 use quakespec::response::gpu::layout::BatchLimits;
 use quakespec::response::gpu::{GpuBackend, Precision, WORKGROUP_SIZE, mirror};
 use quakespec::response::{
-    AutoBackend, Backend, Method, RecordPeaks, ResponseError, ResponseOptions, compare,
+    AutoBackend, Backend, Method, PeakMode, RecordPeaks, ResponseError, ResponseOptions, compare,
     oscillator_steps,
 };
 
@@ -76,6 +76,11 @@ const CHECKS: &[(&str, &[Precision], Check)] = &[
         "newmark_is_refused_not_miscomputed",
         F32,
         newmark_is_refused_not_miscomputed,
+    ),
+    (
+        "peaks_exact_is_refused_not_miscomputed",
+        BOTH,
+        peaks_exact_is_refused_not_miscomputed,
     ),
     (
         "bench_gpu_times_the_workload_it_was_given",
@@ -161,22 +166,42 @@ impl Case {
 }
 
 /// The kernel computes what its plain-Rust mirror computes, to f32 rounding (a GPU compiler
-/// may fuse multiply-adds that Rust does not; 1e-6 is a few f32 ulps accumulated).
+/// may fuse multiply-adds that Rust does not; 1e-6 is a few f32 ulps accumulated), with
+/// peaks read at the samples and at PEER's sub-steps.
 fn kernel_matches_its_mirror(gpu: &'static GpuBackend) -> Result<(), Failed> {
     let c = Case::mixed();
-    let opts = ResponseOptions {
-        tail_s: 1.0,
+    for peaks in SAMPLED {
+        let opts = ResponseOptions {
+            tail_s: 1.0,
+            peaks,
+            ..Default::default()
+        };
+        let got = c.peaks(gpu, &opts)?;
+        let want = mirror::compute(
+            &c.recs,
+            &c.grid,
+            &opts,
+            &gpu.batch_limits(),
+            gpu.steps_per_dispatch(),
+        )?;
+        c.agree(
+            &format!("kernel f32 vs mirror, --peaks {peaks}"),
+            &got,
+            &want,
+            1e-6,
+        )?;
+    }
+    Ok(())
+}
+
+/// The readings the kernel has.
+const SAMPLED: [PeakMode; 2] = [PeakMode::Samples, PeakMode::Peer];
+
+fn with_peaks(peaks: PeakMode) -> ResponseOptions {
+    ResponseOptions {
+        peaks,
         ..Default::default()
-    };
-    let got = c.peaks(gpu, &opts)?;
-    let want = mirror::compute(
-        &c.recs,
-        &c.grid,
-        &opts,
-        &gpu.batch_limits(),
-        gpu.steps_per_dispatch(),
-    )?;
-    c.agree("kernel f32 vs mirror", &got, &want, 1e-6)
+    }
 }
 
 /// The GPU against the CPU's f64 on `c`, with `opts`, within the precision's promise.
@@ -196,17 +221,38 @@ fn matches_the_cpu(
 }
 
 fn matches_the_cpu_on_synthetic_records(gpu: &'static GpuBackend) -> Result<(), Failed> {
-    matches_the_cpu(
-        gpu,
-        "synthetic",
-        &Case::mixed(),
-        &ResponseOptions::default(),
-    )
+    let c = Case::mixed();
+    for peaks in SAMPLED {
+        matches_the_cpu(
+            gpu,
+            &format!("synthetic, --peaks {peaks}"),
+            &c,
+            &with_peaks(peaks),
+        )?;
+    }
+    Ok(())
 }
 
 fn matches_the_cpu_on_real_records(gpu: &'static GpuBackend) -> Result<(), Failed> {
     let c = Case::of(common::peer_records());
-    matches_the_cpu(gpu, "PEER records", &c, &ResponseOptions::default())
+    for peaks in SAMPLED {
+        let what = format!("PEER records, --peaks {peaks}");
+        matches_the_cpu(gpu, &what, &c, &with_peaks(peaks))?;
+    }
+    Ok(())
+}
+
+/// `--peaks exact` is refused with the way out named, not computed some other way.
+fn peaks_exact_is_refused_not_miscomputed(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    let opts = with_peaks(PeakMode::Exact);
+    match gpu.compute(&bench::mixed_records(), &bench::wide_grid(), &opts) {
+        Err(ResponseError::Unsupported(m))
+            if m.contains("--peaks exact") && m.contains("--backend cpu") =>
+        {
+            Ok(())
+        }
+        other => Err(format!("expected --peaks exact to be refused, got {other:?}").into()),
+    }
 }
 
 /// Records packed together (mixed dt, mixed lengths, a tail) give exactly what each gives

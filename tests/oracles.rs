@@ -4,16 +4,19 @@
 mod common;
 
 use quakespec::grid::OscillatorGrid;
-use quakespec::response::ResponseOptions;
 use quakespec::response::compare::{self, Value};
+use quakespec::response::{PeakMode, ResponseOptions};
 use quakespec::spectra;
 use quakespec::units::G_MPS2;
 
 /// PEER NGA-West2 flatfile PSA (g) for RSN8883 at 5 %: h1 = ...13849360.AT2,
-/// h2 = ...13849090.AT2. PEER integrates piecewise-linearly but resamples the record at short
-/// periods, so the agreement promised is 0.1 % for T ≥ 0.05 s only (oracles/README.md).
+/// h2 = ...13849090.AT2. With `--peaks peer` (PEER's sub-steps, the default) quakespec reads
+/// peaks where PEER's processing does, so every one of the 111 periods must agree to
+/// 0.02 %, on every backend (the f32 kernel's 2e-5 included). With `--peaks samples` the
+/// short periods miss by up to ~2 %, which the test also checks, so it cannot pass by a
+/// tolerance too loose to tell the readings apart.
 #[test]
-fn peer_nga_west2_rsn8883_psa_within_0_1_percent() {
+fn peer_nga_west2_rsn8883_psa_at_every_period_within_0_02_percent() {
     let text = std::fs::read_to_string(common::data("oracles/peer_nga_west2_RSN8883_RSN8884.json"))
         .unwrap();
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -53,23 +56,45 @@ fn peer_nga_west2_rsn8883_psa_within_0_1_percent() {
             periods.len(),
             "{component}: a PSA per period"
         );
-        for (b, peaks) in common::peaks_on_every_backend(&rec, &grid, &ResponseOptions::default()) {
+        let peer = ResponseOptions {
+            peaks: PeakMode::Peer,
+            ..Default::default()
+        };
+        for (b, peaks) in common::peaks_on_every_backend(&rec, &grid, &peer) {
             let values = spectra::from_peaks(&grid, &peaks)
                 .into_iter()
                 .zip(&expected)
                 .enumerate()
-                .filter(|(_, (p, _))| p.period_s >= 0.05)
                 .map(|(i, (p, &want))| {
                     let osc = grid.oscillator(i);
                     Value::new(osc, "PSA against PEER's", "g", p.psa_mps2 / G_MPS2, want)
-                        .within(1e-3)
+                        .within(2e-4)
                 });
-            let label = format!("[{}] RSN8883 {component}", b.label);
+            let label = format!("[{}] RSN8883 {component}, --peaks peer", b.label);
             match compare::values(&label, &rec.id, values) {
-                Ok(worst) => eprintln!("{label} for T >= 0.05 s: {worst}"),
+                Ok(worst) => eprintln!("{label}, all 111 periods: {worst}"),
                 Err(e) => panic!("{e}"),
             }
         }
+        // Read at the samples, the short periods are off by far more than the tolerance.
+        let samples = ResponseOptions {
+            peaks: PeakMode::Samples,
+            ..Default::default()
+        };
+        let (_, at_samples) = common::peaks_on_every_backend(&rec, &grid, &samples).remove(0);
+        let worst = spectra::from_peaks(&grid, &at_samples)
+            .iter()
+            .zip(&expected)
+            .map(|(p, &want)| (p.psa_mps2 / G_MPS2 / want - 1.0).abs())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "RSN8883 {component}, --peaks samples: worst {:.3} %",
+            worst * 100.0
+        );
+        assert!(
+            worst > 5e-3,
+            "{component}: samples within {worst:e} of PEER's"
+        );
     }
 }
 
@@ -123,8 +148,9 @@ fn boore_cat_rows() -> Vec<BooreRow> {
     out
 }
 
-/// Boore's smc2psa_rot (exact piecewise-linear integration) for the CAT pair at 5 %: PSA and
-/// SA within 0.3 % at every period, and within 0.01 % where the printed period is exact.
+/// Boore's smc2psa_rot (exact piecewise-linear integration, peaks read at the samples, so
+/// `--peaks samples`) for the CAT pair at 5 %: PSA and SA within 0.3 % at every period, and
+/// within 0.01 % where the printed period is exact.
 #[test]
 fn boore_smc2psa_cat_pair_psa_and_sa_within_0_3_percent() {
     let rows = boore_cat_rows();
@@ -138,7 +164,12 @@ fn boore_smc2psa_cat_pair_psa_and_sa_within_0_3_percent() {
     .enumerate()
     {
         let rec = common::read(file).remove(0);
-        for (b, peaks) in common::peaks_on_every_backend(&rec, &grid, &ResponseOptions::default()) {
+        // Boore's smc2psa_rot reads peaks at the samples.
+        let samples = ResponseOptions {
+            peaks: PeakMode::Samples,
+            ..Default::default()
+        };
+        for (b, peaks) in common::peaks_on_every_backend(&rec, &grid, &samples) {
             let pts = spectra::from_peaks(&grid, &peaks);
             let values = pts.iter().zip(&rows).enumerate().flat_map(|(i, (p, row))| {
                 // Periods printed with at most 3 decimals are exact; others are rounded

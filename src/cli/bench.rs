@@ -4,10 +4,10 @@
 
 use anyhow::Context;
 use quakespec::bench::{self, Figure, Workload};
-use quakespec::response::Backend;
 use quakespec::response::cpu::CpuBackend;
 use quakespec::response::gpu::{GpuBackend, Precision};
 use quakespec::response::reference::ReferenceBackend;
+use quakespec::response::{Backend, PeakMode, ResponseOptions};
 
 use super::Outcome;
 
@@ -28,6 +28,10 @@ pub struct BenchArgs {
     /// Timed runs per backend; the best is reported.
     #[arg(long, default_value_t = 3)]
     pub repeats: usize,
+    /// Peak readings to time, comma list: peer, samples, exact (the GPU skips exact, which
+    /// it does not have). Oscillator-steps count record steps, not sub-steps.
+    #[arg(long, default_value = "peer")]
+    pub peaks: String,
 }
 
 pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
@@ -49,15 +53,38 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
         grid.periods_s.len(),
         grid.dampings.len()
     );
+    let modes: Vec<PeakMode> = args
+        .peaks
+        .split(',')
+        .map(|m| m.parse::<PeakMode>().map_err(anyhow::Error::msg))
+        .collect::<anyhow::Result<_>>()
+        .context("--peaks")?;
     let mut figures: Vec<(Figure, String)> = Vec::new();
     for name in args.backend.split(',').map(str::trim) {
-        let backend: &dyn Backend = match name {
-            "reference" => &ReferenceBackend,
-            "cpu" => &CpuBackend,
-            "gpu" => {
-                let gpu = GpuBackend::new(args.precision).context("--backend gpu")?;
-                let g = bench::bench_gpu(&gpu, &records, &grid, args.repeats)?;
-                let desc = gpu.describe();
+        let gpu = match name {
+            "gpu" => Some(GpuBackend::new(args.precision).context("--backend gpu")?),
+            _ => None,
+        };
+        let backend: &dyn Backend = match (name, &gpu) {
+            ("reference", _) => &ReferenceBackend,
+            ("cpu", _) => &CpuBackend,
+            (_, Some(g)) => g,
+            (other, None) => {
+                anyhow::bail!("--backend '{other}': measure reference, cpu or gpu")
+            }
+        };
+        for &peaks in &modes {
+            let opts = ResponseOptions {
+                peaks,
+                ..Default::default()
+            };
+            let desc = format!("{}, --peaks {peaks}", backend.describe());
+            if let Some(gpu) = &gpu {
+                if peaks == PeakMode::Exact {
+                    println!("gpu: --peaks exact skipped (the CPU's)");
+                    continue;
+                }
+                let g = bench::bench_gpu_with(gpu, &records, &grid, &opts, args.repeats)?;
                 println!(
                     "adapter: {} ({}, {})",
                     g.adapter.name, g.adapter.device_type, g.adapter.backend
@@ -67,12 +94,11 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
                 figures.push((dispatch, format!("{desc}, dispatch only")));
                 continue;
             }
-            other => anyhow::bail!("--backend '{other}': measure reference, cpu or gpu"),
-        };
-        figures.push((
-            bench::time_backend(name, backend, &records, &grid, args.repeats)?,
-            backend.describe(),
-        ));
+            figures.push((
+                bench::time_backend_with(name, backend, &records, &grid, &opts, args.repeats)?,
+                desc,
+            ));
+        }
     }
     for (f, desc) in &figures {
         println!(
@@ -83,14 +109,18 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
             f.seconds
         );
     }
-    if let (Some(r), Some(c)) = (
-        figures.iter().find(|(f, _)| f.label == "reference"),
-        figures.iter().find(|(f, _)| f.label == "cpu"),
-    ) {
-        println!(
-            "cpu / reference: {:.1}x",
-            c.0.steps_per_s() / r.0.steps_per_s()
-        );
+    for (i, &peaks) in modes.iter().enumerate() {
+        // Figures are pushed backend by backend, mode by mode: pick this mode's.
+        let of = |label: &str| {
+            figures
+                .iter()
+                .filter(|(f, _)| f.label == label)
+                .nth(i)
+                .map(|(f, _)| f.steps_per_s())
+        };
+        if let (Some(r), Some(c)) = (of("reference"), of("cpu")) {
+            println!("cpu / reference, --peaks {peaks}: {:.1}x", c / r);
+        }
     }
     Ok(Outcome::AllGood)
 }

@@ -12,9 +12,10 @@
 //! oscillators are grouped by it before they are cut into blocks), the coefficients are
 //! those of the sub-step dt/ns, and the loop over sub-steps runs inside the loop over
 //! samples, the input interpolated as the reference does ([`reference::interpolate`]).
-//! `exact` runs one oscillator at a time: the recurrence, and at each step a cheap bound
-//! ([`WithinStep::exceeds`]) that says whether the step could raise a running peak; only
-//! those steps get the root finding of [`WithinStep::extremum`].
+//! `exact` runs one oscillator at a time: the recurrence, and at each step two cheap tests,
+//! whether f can turn inside the step at all ([`WithinStep::may_peak_inside`]) and whether
+//! a bound of |f| over it passes the running peak ([`WithinStep::exceeds`]); only steps
+//! that pass both get the root finding of [`WithinStep::extremum`].
 
 use std::borrow::Cow;
 use std::collections::HashMap;
@@ -179,10 +180,12 @@ fn run_block_generic<const FMA: bool>(b: &Block, accel: &[f64]) -> [[f64; LANES]
 }
 
 /// `--peaks exact` for one oscillator: the recurrence over the samples, its state read at
-/// each, and inside a step only where the step's bound says a running peak could grow
-/// there. Equal to the reference's (which searches every step) to rounding: a step
-/// skipped holds no value above the running peak.
-pub fn exact_oscillator_peaks(osc: Oscillator, dt_s: f64, accel: &[f64]) -> Peaks {
+/// each, and inside a step only where f can turn inside it and the step's bound passes
+/// the running peak, or `floor` where that is higher: a lower bound of the result (the
+/// peaks read at the samples, which the continuous maximum cannot be below), so that only
+/// the crests that can decide the result are searched. Equal to the reference's (which
+/// searches every step) to rounding: a step skipped holds no value above the result.
+pub fn exact_oscillator_peaks(osc: Oscillator, dt_s: f64, accel: &[f64], floor: Peaks) -> Peaks {
     if osc.period_s == 0.0 {
         return rigid_peaks(accel);
     }
@@ -191,21 +194,27 @@ pub fn exact_oscillator_peaks(osc: Oscillator, dt_s: f64, accel: &[f64]) -> Peak
     let within = WithinStep::new(osc, dt_s);
     let (mut u, mut v) = (0.0_f64, 0.0_f64);
     let mut peak = [0.0_f64; 3];
+    let floor = [floor.sd_m, floor.sv_mps, floor.sa_mps2];
     for w in accel.windows(2) {
         let (ak, ak1) = (w[0], w[1]);
-        for (q, p) in Quantity::ALL.into_iter().zip(peak.iter_mut()) {
-            if within.exceeds(q, u, v, ak, ak1, *p) {
-                *p = p.max(within.extremum(q, u, v, ak, ak1).value.abs());
-            }
-        }
-        (u, v) = (
+        let (u1, v1) = (
             a[0][0] * u + a[0][1] * v + c.b0[0] * ak + c.b1[0] * ak1,
             a[1][0] * u + a[1][1] * v + c.b0[1] * ak + c.b1[1] * ak1,
         );
-        let at = c.two_xi_omega * v + c.omega2 * u;
-        peak[0] = peak[0].max(u.abs());
-        peak[1] = peak[1].max(v.abs());
+        let at = c.two_xi_omega * v1 + c.omega2 * u1;
+        peak[0] = peak[0].max(u1.abs());
+        peak[1] = peak[1].max(v1.abs());
         peak[2] = peak[2].max(at.abs());
+        // Inside the step only where f can turn there (a sign test on the ends' f' and
+        // f'') and a bound of |f| over the step passes the running peak.
+        for ((q, p), fl) in Quantity::ALL.into_iter().zip(peak.iter_mut()).zip(floor) {
+            if within.may_peak_inside(q, (u, v), (u1, v1), ak, ak1)
+                && within.exceeds(q, u, v, ak, ak1, p.max(fl))
+            {
+                *p = p.max(within.extremum(q, u, v, ak, ak1).value.abs());
+            }
+        }
+        (u, v) = (u1, v1);
     }
     Peaks {
         sd_m: peak[0],
@@ -334,14 +343,16 @@ impl CpuBackend {
         out
     }
 
-    /// `--peaks exact`: rayon over all (record, oscillator) pairs, one oscillator at a time
-    /// ([`exact_oscillator_peaks`]).
+    /// `--peaks exact`: the peaks at the samples first (the block loop, cheap), then rayon
+    /// over all (record, oscillator) pairs, one oscillator at a time, the sample peaks as
+    /// the floor below which no step is searched ([`exact_oscillator_peaks`]).
     fn continuous_batch(
         &self,
         records: &[Record],
         grid: &OscillatorGrid,
         tail_s: f64,
     ) -> Vec<RecordPeaks> {
+        let at_samples = self.exact_batch(records, grid, tail_s, PeakMode::Samples);
         let accel: Vec<Cow<'_, [f64]>> =
             records.par_iter().map(|r| excitation(r, tail_s)).collect();
         let tasks: Vec<(usize, usize)> = (0..records.len())
@@ -350,7 +361,8 @@ impl CpuBackend {
         let peaks: Vec<Peaks> = tasks
             .par_iter()
             .map(|&(ri, i)| {
-                exact_oscillator_peaks(grid.oscillator(i), records[ri].dt_s, &accel[ri])
+                let osc = grid.oscillator(i);
+                exact_oscillator_peaks(osc, records[ri].dt_s, &accel[ri], at_samples[ri][i])
             })
             .collect();
         peaks

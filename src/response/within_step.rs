@@ -98,7 +98,9 @@ pub struct Extremum {
 #[derive(Debug, Clone)]
 pub struct WithinStep {
     h_s: f64,
+    inv_h_s: f64,
     omega2: f64,
+    inv_omega2: f64,
     xi_omega: f64,
     two_xi_omega: f64,
     /// ω²(1 − ξ²).
@@ -123,6 +125,17 @@ const CS_SERIES_TERMS: usize = 12;
 /// 22 of them leave < 1/22! ≈ 9e-22 of f's scale, for f and its first three derivatives.
 const SERIES_TERMS: usize = 22;
 const SERIES_DERIVATIVES: usize = SERIES_TERMS + 3;
+
+/// 1/n for n = 0 … SERIES_TERMS (0 unused): the Horner sums multiply instead of dividing.
+const INV_N: [f64; SERIES_TERMS + 1] = {
+    let mut t = [0.0; SERIES_TERMS + 1];
+    let mut n = 1;
+    while n <= SERIES_TERMS {
+        t[n] = 1.0 / n as f64;
+        n += 1;
+    }
+    t
+};
 
 /// f over one step: a free vibration plus a line (closed form), or f's Taylor series
 /// about the step's start (where ω·h is small and the closed form's P cancels).
@@ -161,7 +174,9 @@ impl WithinStep {
         };
         let mut me = WithinStep {
             h_s,
+            inv_h_s: 1.0 / h_s,
             omega2: w * w,
+            inv_omega2: 1.0 / (w * w),
             xi_omega: z * w,
             two_xi_omega: 2.0 * z * w,
             q,
@@ -263,7 +278,7 @@ impl WithinStep {
             );
             return (d[0], d[1]);
         }
-        let s = (a1 - a0) / self.h_s;
+        let s = (a1 - a0) * self.inv_h_s;
         let (p, q) = self.particular(a0, s);
         let (y, yp) = Self::apply(&self.phi(tau_s), (u0 - p, v0 - q));
         (y + p + q * tau_s, yp + q)
@@ -271,15 +286,15 @@ impl WithinStep {
 
     /// P and Q of the particular solution P + Q·τ (module docs).
     fn particular(&self, a0: f64, s: f64) -> (f64, f64) {
-        let q = -s / self.omega2;
-        let p = -a0 / self.omega2 - self.two_xi_omega * q / self.omega2;
+        let q = -s * self.inv_omega2;
+        let p = -(a0 + self.two_xi_omega * q) * self.inv_omega2;
         (p, q)
     }
 
     /// For target f: the free vibration z's initial state, and f's linear part as
     /// (value at 0, slope), so f(τ) = z(τ) + lin0 + lin1·τ.
     fn split(&self, t: Target, u0: f64, v0: f64, a0: f64, a1: f64) -> ((f64, f64), (f64, f64)) {
-        let s = (a1 - a0) / self.h_s;
+        let s = (a1 - a0) * self.inv_h_s;
         let (p, q) = self.particular(a0, s);
         let y0 = u0 - p;
         let y0p = v0 - q;
@@ -316,7 +331,7 @@ impl WithinStep {
                 // f⁽ʲ⁾(τ) = Σ_n f⁽ⁿ⁺ʲ⁾(0) τⁿ/n!, by Horner from the last term.
                 let mut acc = 0.0;
                 for n in (0..SERIES_TERMS).rev() {
-                    acc = d[n + j] + acc * tau / (n + 1) as f64;
+                    acc = d[n + j] + acc * (tau * INV_N[n + 1]);
                 }
                 acc
             }),
@@ -456,6 +471,37 @@ impl WithinStep {
         energy.min(taylor)
     }
 
+    /// Whether |f| can have an extremum strictly inside the step, from the states at both
+    /// ends (the recurrence's, which the caller has): `false` is a proof that max |f| over
+    /// the step is at an end. Where the step holds one piece (h ≤ T_d/4, module docs), f''
+    /// has at most one zero in it, simple, so f'' keeping its sign at both ends means f' is
+    /// monotone, and f' keeping its sign too means f' has no zero inside. Ten flops; where
+    /// the step holds more pieces it answers `true`.
+    pub fn may_peak_inside(
+        &self,
+        quantity: Quantity,
+        (u0, v0): (f64, f64),
+        (u1, v1): (f64, f64),
+        a0: f64,
+        a1: f64,
+    ) -> bool {
+        if self.pieces() > 1 {
+            return true;
+        }
+        let t = self.target(quantity);
+        let (c, k) = (self.two_xi_omega, self.omega2);
+        let s = (a1 - a0) * self.inv_h_s;
+        // u'' and u''' from the equation of motion and its derivative.
+        let ends = |u: f64, v: f64, a: f64| {
+            let acc = -c * v - k * u - a;
+            let jerk = -c * acc - k * v - s;
+            (t.cu * v + t.cv * acc, t.cu * acc + t.cv * jerk)
+        };
+        let (d1a, d2a) = ends(u0, v0, a0);
+        let (d1b, d2b) = ends(u1, v1, a1);
+        d1a * d1b <= 0.0 || d2a * d2b <= 0.0
+    }
+
     /// Whether max |f| over the step could exceed `level`: [`WithinStep::bound_abs`] >
     /// `level`, the cheaper energy bound tried first. `false` is a proof that it does not.
     pub fn exceeds(
@@ -476,7 +522,7 @@ impl WithinStep {
     fn energy_bound(&self, t: Target, u0: f64, v0: f64, a0: f64, a1: f64) -> f64 {
         let ((z0, z0p), (l0, l1)) = self.split(t, u0, v0, a0, a1);
         let lin = l0.abs().max((l0 + l1 * self.h_s).abs());
-        let free = (z0 * z0 + z0p * z0p / self.omega2).sqrt();
+        let free = (z0 * z0 + z0p * z0p * self.inv_omega2).sqrt();
         // Rounding: z0 and the linear part are differences of terms as large as |P|.
         let scale = lin + free + t.cu.abs() * u0.abs() + t.cv.abs() * v0.abs();
         lin + free + MARGIN * scale
@@ -491,7 +537,7 @@ impl WithinStep {
         a0: f64,
         a1: f64,
     ) -> [f64; N] {
-        let s = (a1 - a0) / self.h_s;
+        let s = (a1 - a0) * self.inv_h_s;
         let (c, k) = (self.two_xi_omega, self.omega2);
         // u⁽ⁿ⁾ at 0: u'' = −c u' − k u − a0, u''' = −c u'' − k u' − s, then homogeneous
         // (the input's second derivative is zero inside the step). f⁽ⁿ⁾ = c_u u⁽ⁿ⁾ + c_v u⁽ⁿ⁺¹⁾.
@@ -547,7 +593,7 @@ impl WithinStep {
                 }
             }
         }
-        let f4_max = (f[4] * f[4] + f[5] * f[5] / self.omega2).sqrt();
+        let f4_max = (f[4] * f[4] + f[5] * f[5] * self.inv_omega2).sqrt();
         let rem = h * h * h * h / 24.0 * f4_max;
         let scale = f
             .iter()
@@ -576,7 +622,7 @@ impl WithinStep {
         let mut scale = 0.0;
         for i in 0..2 {
             let ((z0, z0p), (l0, l1)) = self.split(t, u0[i], v0[i], a0[i], a1[i]);
-            e += z0 * z0 + z0p * z0p / self.omega2;
+            e += z0 * z0 + z0p * z0p * self.inv_omega2;
             p0[i] = l0;
             p1[i] = l0 + l1 * self.h_s;
             scale += l0.abs() + p1[i].abs() + u0[i].abs();
@@ -589,7 +635,7 @@ impl WithinStep {
         let d: [[f64; 6]; 2] =
             std::array::from_fn(|i| self.derivatives(t, u0[i], v0[i], a0[i], a1[i]));
         let e4 = (0..2).fold(0.0, |e, i| {
-            e + d[i][4] * d[i][4] + d[i][5] * d[i][5] / self.omega2
+            e + d[i][4] * d[i][4] + d[i][5] * d[i][5] * self.inv_omega2
         });
         let b2 = d[0][2]
             .hypot(d[1][2])

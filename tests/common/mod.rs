@@ -11,7 +11,7 @@ use quakespec::record::{self, FileOutcome, ReadOptions, Record};
 use quakespec::response::cpu::CpuBackend;
 use quakespec::response::gpu::{GpuBackend, GpuError, Precision};
 use quakespec::response::reference::ReferenceBackend;
-use quakespec::response::{Backend, RecordPeaks, ResponseOptions};
+use quakespec::response::{Backend, PeakMode, RecordPeaks, ResponseOptions};
 
 pub fn data(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -155,7 +155,9 @@ pub fn backends() -> Vec<TestBackend> {
     v
 }
 
-/// One record's peaks on every backend of [`backends`], each with its backend.
+/// One record's peaks on every backend of [`backends`] that reads peaks as `opts` asks,
+/// each with its backend: the GPU backends are left out for `--peaks exact`, which they
+/// refuse (tests/gpu.rs checks that they do).
 pub fn peaks_on_every_backend(
     record: &Record,
     grid: &OscillatorGrid,
@@ -163,6 +165,7 @@ pub fn peaks_on_every_backend(
 ) -> Vec<(TestBackend, RecordPeaks)> {
     backends()
         .into_iter()
+        .filter(|b| !(opts.peaks == PeakMode::Exact && b.label.starts_with("gpu")))
         .map(|b| {
             let peaks = b
                 .backend
