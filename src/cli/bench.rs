@@ -5,13 +5,12 @@
 
 use anyhow::Context;
 use quakespec::bench::{self, Figure, Workload};
-use quakespec::response::Backend;
-use quakespec::response::PeakMode;
 use quakespec::response::cpu::CpuBackend;
 use quakespec::response::gpu::{GpuBackend, Precision};
 use quakespec::response::pairs::reference::PairReferenceBackend;
 use quakespec::response::pairs::{Angles, PairBackend};
 use quakespec::response::reference::ReferenceBackend;
+use quakespec::response::{Backend, PeakMode, ResponseOptions};
 
 use super::Outcome;
 
@@ -32,6 +31,11 @@ pub struct BenchArgs {
     /// Timed runs per backend; the best is reported.
     #[arg(long, default_value_t = 3)]
     pub repeats: usize,
+    /// Peak readings to time, comma list: peer, samples, exact (the GPU skips exact, which
+    /// it does not have). Oscillator-steps count record steps, not sub-steps. Default:
+    /// peer (the compute default); with --pairs, samples (the throughput target).
+    #[arg(long)]
+    pub peaks: Option<String>,
     /// Measure the pair engine (RotD): --records pairs of broadband components, in
     /// pair-oscillator-steps/s (both components of one pair, period and damping advanced
     /// one step). The reference runs on one pair in 50 (at least one): it is slow.
@@ -40,13 +44,21 @@ pub struct BenchArgs {
     /// Rotation angles for --pairs.
     #[arg(long, default_value_t = 180)]
     pub angles: u32,
-    /// Where --pairs reads peaks: samples, peer or exact.
-    #[arg(long, default_value = "samples")]
-    pub peaks: PeakMode,
     /// Folder of the bundled records: --pairs measures its 8 horizontal pairs too (real
     /// records, where the angle update is rarer than in stationary noise); "none" skips them.
     #[arg(long, default_value = "data/records")]
     pub pair_records: std::path::PathBuf,
+}
+
+/// The peak readings of --peaks, or `default` where it is not given.
+fn modes(args: &BenchArgs, default: &str) -> anyhow::Result<Vec<PeakMode>> {
+    args.peaks
+        .as_deref()
+        .unwrap_or(default)
+        .split(',')
+        .map(|m| m.trim().parse::<PeakMode>().map_err(anyhow::Error::msg))
+        .collect::<anyhow::Result<_>>()
+        .context("--peaks")
 }
 
 pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
@@ -71,15 +83,33 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
         grid.periods_s.len(),
         grid.dampings.len()
     );
+    let modes = modes(&args, "peer")?;
     let mut figures: Vec<(Figure, String)> = Vec::new();
     for name in args.backend.split(',').map(str::trim) {
-        let backend: &dyn Backend = match name {
-            "reference" => &ReferenceBackend,
-            "cpu" => &CpuBackend,
-            "gpu" => {
-                let gpu = GpuBackend::new(args.precision).context("--backend gpu")?;
-                let g = bench::bench_gpu(&gpu, &records, &grid, args.repeats)?;
-                let desc = Backend::describe(&gpu);
+        let gpu = match name {
+            "gpu" => Some(GpuBackend::new(args.precision).context("--backend gpu")?),
+            _ => None,
+        };
+        let backend: &dyn Backend = match (name, &gpu) {
+            ("reference", _) => &ReferenceBackend,
+            ("cpu", _) => &CpuBackend,
+            (_, Some(g)) => g,
+            (other, None) => {
+                anyhow::bail!("--backend '{other}': measure reference, cpu or gpu")
+            }
+        };
+        for &peaks in &modes {
+            let opts = ResponseOptions {
+                peaks,
+                ..Default::default()
+            };
+            let desc = format!("{}, --peaks {peaks}", backend.describe());
+            if let Some(gpu) = &gpu {
+                if peaks == PeakMode::Exact {
+                    println!("gpu: --peaks exact skipped (the CPU's)");
+                    continue;
+                }
+                let g = bench::bench_gpu_with(gpu, &records, &grid, &opts, args.repeats)?;
                 println!(
                     "adapter: {} ({}, {})",
                     g.adapter.name, g.adapter.device_type, g.adapter.backend
@@ -89,12 +119,11 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
                 figures.push((dispatch, format!("{desc}, dispatch only")));
                 continue;
             }
-            other => anyhow::bail!("--backend '{other}': measure reference, cpu or gpu"),
-        };
-        figures.push((
-            bench::time_backend(name, backend, &records, &grid, args.repeats)?,
-            backend.describe(),
-        ));
+            figures.push((
+                bench::time_backend_with(name, backend, &records, &grid, &opts, args.repeats)?,
+                desc,
+            ));
+        }
     }
     for (f, desc) in &figures {
         println!(
@@ -105,20 +134,18 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
             f.seconds
         );
     }
-    if let (Some(r), Some(c)) = (
-        figures.iter().find(|(f, _)| f.label == "reference"),
-        figures.iter().find(|(f, _)| f.label == "cpu"),
-    ) {
-        println!(
-            "cpu / reference: {:.1}x",
-            c.0.steps_per_s() / r.0.steps_per_s()
-        );
-    }
-    if let (Some(c), Some(g)) = (
-        figures.iter().find(|(f, _)| f.label == "cpu"),
-        figures.iter().find(|(f, _)| f.label == "gpu"),
-    ) {
-        println!("gpu / cpu: {:.2}x", g.0.steps_per_s() / c.0.steps_per_s());
+    for (i, &peaks) in modes.iter().enumerate() {
+        // Figures are pushed backend by backend, mode by mode: pick this mode's.
+        let of = |label: &str| {
+            figures
+                .iter()
+                .filter(|(f, _)| f.label == label)
+                .nth(i)
+                .map(|(f, _)| f.steps_per_s())
+        };
+        if let (Some(r), Some(c)) = (of("reference"), of("cpu")) {
+            println!("cpu / reference, --peaks {peaks}: {:.1}x", c / r);
+        }
     }
     Ok(Outcome::AllGood)
 }
@@ -132,6 +159,20 @@ fn run_pairs(args: &BenchArgs) -> anyhow::Result<Outcome> {
     };
     let grid = w.grid();
     let angles = Angles { n: args.angles };
+    for peaks in modes(args, "samples")? {
+        run_pairs_with(args, &w, &grid, angles, peaks)?;
+    }
+    Ok(Outcome::AllGood)
+}
+
+/// The pair workload, then the bundled real pairs, with peaks read at `peaks`.
+fn run_pairs_with(
+    args: &BenchArgs,
+    w: &bench::PairWorkload,
+    grid: &quakespec::grid::OscillatorGrid,
+    angles: Angles,
+    peaks: PeakMode,
+) -> anyhow::Result<()> {
     println!(
         "pair workload: {} pairs x {} samples x {} periods x {} dampings, {} angles, peaks read at {}",
         w.pairs,
@@ -139,9 +180,9 @@ fn run_pairs(args: &BenchArgs) -> anyhow::Result<Outcome> {
         grid.periods_s.len(),
         grid.dampings.len(),
         angles.n,
-        args.peaks
+        peaks
     );
-    time_pairs(args, &w.pairs(), &grid, angles, 50)?;
+    time_pairs(args, &w.pairs(), grid, angles, peaks, 50)?;
     if args.pair_records.as_os_str() != "none" {
         let real = bench::sample_pairs(&args.pair_records)
             .context("reading the bundled sample pairs (give --pair-records none to skip them)")?;
@@ -150,9 +191,9 @@ fn run_pairs(args: &BenchArgs) -> anyhow::Result<Outcome> {
             real.len(),
             real.iter().map(|p| p.npts()).sum::<usize>()
         );
-        time_pairs(args, &real, &grid, angles, real.len())?;
+        time_pairs(args, &real, grid, angles, peaks, real.len())?;
     }
-    Ok(Outcome::AllGood)
+    Ok(())
 }
 
 /// Every backend of --backend on `pairs`, side by side; the reference on one pair in
@@ -162,6 +203,7 @@ fn time_pairs(
     pairs: &[quakespec::response::pairs::PairInput],
     grid: &quakespec::grid::OscillatorGrid,
     angles: Angles,
+    peaks: PeakMode,
     reference_one_in: usize,
 ) -> anyhow::Result<()> {
     let mut figures: Vec<(Figure, String)> = Vec::new();
@@ -187,7 +229,7 @@ fn time_pairs(
             backend,
             &pairs[..subset],
             grid,
-            args.peaks,
+            peaks,
             angles,
             args.repeats,
         )?;
@@ -211,9 +253,9 @@ fn time_pairs(
             c.0.steps_per_s() / r.0.steps_per_s()
         );
     }
-    if figures.iter().any(|(f, _)| f.label == "cpu") && args.peaks != PeakMode::Exact {
+    if figures.iter().any(|(f, _)| f.label == "cpu") && peaks != PeakMode::Exact {
         let opts = quakespec::response::ResponseOptions {
-            peaks: args.peaks,
+            peaks,
             ..Default::default()
         };
         let h = quakespec::response::pairs::cpu::hit_counts(pairs, grid, &opts, angles)?;
