@@ -102,21 +102,25 @@ const SKIP_FLOOR: F = {{SKIP_FLOOR}};
 // so a skipped step is one where the every-angle loop would have changed nothing, bit for
 // bit. Below SKIP_FLOOR (2^-40 m) a square may be flushed to zero or lose its relative
 // accuracy, so no step is skipped there (only the first steps from rest, for real records).
+//
+// No early return: Mesa's llvmpipe lowers a return inside loops into one more loop, which
+// its loop limit counts (pairs_layout::SOFTWARE_LOOP_ITERATIONS).
 fn read_peaks(i: u32, u1: F, u2: F, min_peak: F) -> F {
     let r2 = u1 * u1 + u2 * u2;
-    if params.shortcut != 0u && min_peak >= SKIP_FLOOR && r2 * SKIP_SLACK <= min_peak * min_peak {
-        return min_peak;
-    }
+    let skip = params.shortcut != 0u && min_peak >= SKIP_FLOOR
+        && r2 * SKIP_SLACK <= min_peak * min_peak;
     var m = min_peak;
-    for (var a = 0u; a < params.n_angles; a++) {
-        let j = a * params.n_osc + i;
-        let ut = abs(u1 * cos_sin[2u * a] + u2 * cos_sin[2u * a + 1u]);
-        var p = peaks[j];
-        if ut > p {
-            p = ut;
-            peaks[j] = p;
+    if !skip {
+        for (var a = 0u; a < params.n_angles; a++) {
+            let j = a * params.n_osc + i;
+            let ut = abs(u1 * cos_sin[2u * a] + u2 * cos_sin[2u * a + 1u]);
+            var p = peaks[j];
+            if ut > p {
+                p = ut;
+                peaks[j] = p;
+            }
+            m = select(min(m, p), p, a == 0u);
         }
-        m = select(min(m, p), p, a == 0u);
     }
     return m;
 }

@@ -308,17 +308,25 @@ pub fn plan<R: PairReal>(
 /// Loop iterations Mesa's llvmpipe/lavapipe lets one shader invocation run, all its loops
 /// together, before it silently ends them (`LP_MAX_TGSI_LOOP_ITERATIONS`, gallivm's
 /// lp_bld_limits.h: "Maximum iterations before loop termination, shared between every loop
-/// in a TGSI shader"). The pair kernel's angle loop reaches it after ~360 record steps at
-/// 180 angles: on a software adapter the chunks are cut to stay below it
-/// ([`chunk_len`]). Hardware GPUs have no such limit.
+/// in a TGSI shader"). It counts every pass through a loop's header, the one that exits
+/// included, and the loops the compiler adds (a `return` inside loops becomes one more):
+/// the pair kernel's record step costs 2 + ns·(n_angles + 2) of them (the step and its
+/// sub-step loop's exit; per sub-step, the sub-step and the angle loop with its exit), so
+/// at 180 angles one invocation ends its loops after 356 record steps (seen on lavapipe:
+/// right to 355 steps, wrong from 357; with an early return in `read_peaks`, from 355). On
+/// a software adapter the chunks are cut to stay below it ([`chunk_len`]), counting
+/// 4 + ns·(n_angles + 4) a step for margin. Hardware GPUs have no such limit.
 pub const SOFTWARE_LOOP_ITERATIONS: u64 = 65_535;
+
+/// Loop-header passes [`chunk_len`] leaves unused below a loop limit.
+const LOOP_SPARE: u64 = 64;
 
 /// Record steps one dispatch of a pair batch may advance: `steps_per_dispatch`, or fewer
 /// where [`MAX_OSC_STEPS_PER_DISPATCH`] binds (a pair oscillator's record step costs two
 /// oscillators' sub-steps, `max_ns` of them; the angle loop, rare after the first peaks,
-/// is not counted), or where `loop_limit` binds: a record step runs at most
-/// 1 + max_ns·(1 + n_angles) loop iterations (the step, its sub-steps, every angle at each).
-/// An error when not even one step fits the loop limit.
+/// is not counted), or where `loop_limit` binds: a record step passes loop headers
+/// 2 + max_ns·(n_angles + 2) times, counted as 4 + max_ns·(n_angles + 4) for margin
+/// ([`SOFTWARE_LOOP_ITERATIONS`]). An error when not even one step fits the loop limit.
 pub fn chunk_len(
     n_osc: u32,
     max_ns: u32,
@@ -331,9 +339,9 @@ pub fn chunk_len(
     let by_budget = (MAX_OSC_STEPS_PER_DISPATCH / work).max(1);
     let mut len = (steps_per_dispatch as u64).min(by_budget).max(1);
     if let Some(limit) = loop_limit {
-        let per_step = 1 + ns * (1 + n_angles as u64);
-        // One iteration spare: the limiter may count the loop's exit test too.
-        let by_loops = (limit - 1) / per_step;
+        let per_step = 4 + ns * (n_angles as u64 + 4);
+        // Spare for the chunk loop's own exit and whatever else the compiler loops over.
+        let by_loops = limit.saturating_sub(LOOP_SPARE) / per_step;
         if by_loops == 0 {
             return Err(ResponseError::Unsupported(format!(
                 "{max_ns} sub-steps per record step × {n_angles} angles need {per_step} loop                  iterations per step, more than this software adapter runs in one shader                  invocation ({limit}); use the CPU backend, fewer --angles or --peaks samples"

@@ -46,19 +46,20 @@ fn read_peaks(
     peaks: &mut [f32],
 ) -> f32 {
     let r2 = u1 * u1 + u2 * u2;
-    if params.shortcut != 0 && min_peak >= SKIP_FLOOR && r2 * SKIP_SLACK <= min_peak * min_peak {
-        return min_peak;
-    }
+    let skip =
+        params.shortcut != 0 && min_peak >= SKIP_FLOOR && r2 * SKIP_SLACK <= min_peak * min_peak;
     let mut m = min_peak;
-    for a in 0..params.n_angles {
-        let j = (a * params.n_osc + i) as usize;
-        let ut = (u1 * cos_sin[(2 * a) as usize] + u2 * cos_sin[(2 * a + 1) as usize]).abs();
-        let mut p = peaks[j];
-        if ut > p {
-            p = ut;
-            peaks[j] = p;
+    if !skip {
+        for a in 0..params.n_angles {
+            let j = (a * params.n_osc + i) as usize;
+            let ut = (u1 * cos_sin[(2 * a) as usize] + u2 * cos_sin[(2 * a + 1) as usize]).abs();
+            let mut p = peaks[j];
+            if ut > p {
+                p = ut;
+                peaks[j] = p;
+            }
+            m = if a == 0 { p } else { m.min(p) };
         }
-        m = if a == 0 { p } else { m.min(p) };
     }
     m
 }

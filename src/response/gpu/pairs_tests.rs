@@ -384,7 +384,8 @@ fn exact_peaks_and_newmark_are_refused_and_a_bad_pair_fails_alone() {
 }
 
 /// The chunks a software adapter gets stay below its loop limit: a record step costs
-/// 1 + ns·(1 + n_angles) iterations; past the limit for one step, a clear error.
+/// 4 + ns·(n_angles + 4) loop-header passes (2 + ns·(n_angles + 2) and a margin); past the
+/// limit for one step, a clear error.
 #[test]
 fn software_chunks_stay_below_the_loop_limit() {
     let lim = Some(pairs_layout::SOFTWARE_LOOP_ITERATIONS);
@@ -407,7 +408,7 @@ fn software_chunks_stay_below_the_loop_limit() {
         assert_eq!(r.is_ok(), fits, "ns = {ns}: {r:?}");
     }
     assert!(matches!(
-        pairs_layout::chunk_len(1, 363, 180, 4096, lim),
+        pairs_layout::chunk_len(1, 356, 180, 4096, lim),
         Err(ResponseError::Unsupported(m)) if m.contains("CPU backend")
     ));
 }
