@@ -164,6 +164,9 @@ pub fn compute(
     Ok(out)
 }
 
+/// One result per pair, as [`crate::response::pairs::PairBackend::compute_pairs`] gives them.
+pub(super) type PairResults = Vec<Result<PairPeaks, ResponseError>>;
+
 /// What the host does before any batch, for the kernel and the mirror alike: refuses
 /// what the GPU path cannot do (what every pair backend refuses, and `--peaks exact`),
 /// checks each pair ([`PairInput::check`]: a failed pair gets its error, the others go on)
@@ -175,7 +178,7 @@ pub(super) fn host_part(
     grid: &OscillatorGrid,
     opts: &ResponseOptions,
     angles: Angles,
-) -> Result<(Vec<Result<PairPeaks, ResponseError>>, Vec<bool>), ResponseError> {
+) -> Result<(PairResults, Vec<bool>), ResponseError> {
     check_request(opts, angles, "GPU pair")?;
     if opts.peaks == PeakMode::Exact {
         return Err(ResponseError::Unsupported(
