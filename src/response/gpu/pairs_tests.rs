@@ -389,26 +389,16 @@ fn exact_peaks_and_newmark_are_refused_and_a_bad_pair_fails_alone() {
 #[test]
 fn software_chunks_stay_below_the_loop_limit() {
     let lim = Some(pairs_layout::SOFTWARE_LOOP_ITERATIONS);
-    // 180 angles at the samples: 182 iterations a step, 360 steps a dispatch.
-    assert_eq!(
-        pairs_layout::chunk_len(720, 1, 180, 4096, lim).unwrap(),
-        360
-    );
-    assert_eq!(
-        pairs_layout::chunk_len(720, 1, 180, 4096, None).unwrap(),
-        4096
-    );
-    // PEER's 20 sub-steps (T = 0.01 s at dt = 0.02 s): 3621 a step, 18 steps.
-    assert_eq!(
-        pairs_layout::chunk_len(720, 20, 180, 4096, lim).unwrap(),
-        18
-    );
-    for (ns, fits) in [(362, true), (363, false)] {
-        let r = pairs_layout::chunk_len(1, ns, 180, 4096, lim);
-        assert_eq!(r.is_ok(), fits, "ns = {ns}: {r:?}");
-    }
+    let len = |ns, limit| pairs_layout::chunk_len(720, ns, 180, 4096, limit);
+    // 180 angles at the samples: 188 a step, (65535 − 64) / 188 = 348 steps.
+    assert_eq!(len(1, lim).unwrap(), 348);
+    assert_eq!(len(1, None).unwrap(), 4096);
+    // PEER's 20 sub-steps (T = 0.01 s at dt = 0.02 s): 3684 a step, 17 steps.
+    assert_eq!(len(20, lim).unwrap(), 17);
+    // One step: 4 + ns·184 ≤ 65471 for ns ≤ 355.
+    assert_eq!(len(355, lim).unwrap(), 1);
     assert!(matches!(
-        pairs_layout::chunk_len(1, 356, 180, 4096, lim),
+        len(356, lim),
         Err(ResponseError::Unsupported(m)) if m.contains("CPU backend")
     ));
 }
