@@ -253,6 +253,12 @@ fn time_pairs(
             c.0.steps_per_s() / r.0.steps_per_s()
         );
     }
+    if let (Some(c), Some(g)) = (
+        figures.iter().find(|(f, _)| f.label == "cpu"),
+        figures.iter().find(|(f, _)| f.label == "gpu"),
+    ) {
+        println!("gpu / cpu: {:.2}x", g.0.steps_per_s() / c.0.steps_per_s());
+    }
     if figures.iter().any(|(f, _)| f.label == "cpu") && peaks != PeakMode::Exact {
         let opts = quakespec::response::ResponseOptions {
             peaks,
