@@ -120,14 +120,23 @@ fn hostile_record_ids_cannot_overwrite_run_files_or_each_other() {
     assert_eq!(
         top,
         [
+            "pairs.csv",
             "plots",
             "problems.csv",
             "records",
             "records.csv",
+            "rotd.csv",
             "run.json",
             "spectra.csv",
             "suite.csv",
             "suite.svg"
         ]
     );
+    // One-channel text files are never paired (--pairs auto): the pair tables are written,
+    // a header and no rows, so a run's set of files does not depend on what it found.
+    for f in ["pairs.csv", "rotd.csv"] {
+        let text = std::fs::read_to_string(out.path().join(f)).unwrap();
+        assert_eq!(text.lines().count(), 1, "{f}: {text}");
+        assert!(text.starts_with("pair,h1,h2,damping,"), "{f}: {text}");
+    }
 }
