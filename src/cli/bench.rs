@@ -267,10 +267,14 @@ fn time_pairs(
         let h = quakespec::response::pairs::cpu::hit_counts(pairs, grid, &opts, angles)?;
         let pct = |k: u64| 100.0 * k as f64 / h.lane_steps.max(1) as f64;
         println!(
-            "cpu angle update at {:.2} % of {} lane-steps (r above the smallest peak); a peak raised at {:.2} %",
+            "cpu angle update at {:.2} % of {} lane-steps (outside the screen's ellipse); a peak raised at {:.2} %",
             pct(h.updates),
             h.lane_steps,
             pct(h.raises)
+        );
+        println!(
+            "cpu screen refitted at {:.3} % of the lane-steps",
+            pct(h.fits)
         );
     }
     if let (Some(c), Some(g)) = (

@@ -7,24 +7,27 @@
 //! `--peaks exact` runs a scalar loop per (pair, oscillator) instead, screened by
 //! `within_step`'s bounds ([`exact_oscillator`]).
 //!
-//! The skip is exact, not an approximation (issue 10): |u_θ| = |u1 cos θ + u2 sin θ| ≤
-//! r = √(u1² + u2²) by Cauchy–Schwarz, so at a step where r ≤ m = min over angles of the
-//! running peaks no angle's peak can change. Each lane keeps m² (lowered by 1e-12 against
-//! the squares' roundings) and the block compares r² with it in one vector compare into a
-//! bit mask; only the lanes above it take the angle update, and there every angle is
-//! evaluated with the same expression as the reference ([`raise_all`], branch-free and
-//! vectorized across angles), so the peaks are the reference's by construction.
+//! The skip is exact, not an approximation (issue 10): a step can raise the peak at angle
+//! θ_i only if |u1 cos θ_i + u2 sin θ_i| exceeds that angle's running peak P_i, i.e. only
+//! if (u1, u2) lies outside the polygon {|u·e_i| ≤ P_i for every i}. Each lane keeps an
+//! ellipse inscribed in that polygon ([`Screen`]: one quadratic form, evaluated across the
+//! block into a bit mask) and skips every step inside it; peaks only grow, so the ellipse
+//! stays inscribed and is refitted only when it let through a step that raised nothing.
+//! The lanes let through take the angle update, where every angle is evaluated with the
+//! reference's expression ([`raise_all`], branch-free and vectorized across angles), so the
+//! peaks equal those of evaluating every angle at every step bit for bit (tested).
 //!
 //! Cost, measured on `bench::PairWorkload` (independent broadband components, 180 angles,
-//! samples): r exceeds m at 26 % of the lane-steps and a peak really grows at 13 %; on the
-//! 8 bundled real pairs 21 % and 8.6 %. The update (23 vectors of 8 angles) dominates. A
-//! walk from the angle nearest φ = atan2(u2, u1), outward until r |cos(θ − φ)| cannot beat
-//! the smallest peak, was tried and measured slower (54 angles evaluated per update, scalar
-//! and branchy): the smallest peak is far below most angles' peaks, so the walk rarely
-//! stops early. What would pay: a tighter first test than the inscribed circle (an
-//! inscribed ellipse of the peaks' polygon, valid for as long as one likes since peaks
-//! only grow), and chunk bounds max(|u_θa|, |u_θb|) at a chunk's ends (valid where φ is
-//! not inside the chunk) to update only the chunks that can grow.
+//! samples) and on the 8 bundled real pairs: a peak really grows at 13.3 % and 8.6 % of the
+//! lane-steps. The first screen, the circle of radius min P_i (r above the smallest peak),
+//! let through 26 % and 21.5 %; the ellipse 19.7 % and 14.1 %, with refits at 0.75 % and
+//! 0.45 % (1.05–1.2x faster end to end, measured side by side). What was tried and
+//! measured slower: a walk from the angle nearest φ = atan2(u2, u1) outward (54 angles a
+//! walk: the smallest peak is far below most angles'); chunk bounds from the chunks' end
+//! angles, or from where uuᵀ − A is positive (the ellipse's arc), to update only chunks that
+//! can grow: 6 and 12 of 23 chunks still qualify on average, and the per-chunk bookkeeping
+//! costs more than the vector update saves. The updates that remain are real growth, early
+//! in the records, over wide arcs of angles.
 
 use std::borrow::Cow;
 use std::collections::HashMap;
@@ -53,41 +56,184 @@ const MAX_ANGLES: usize = 1024;
 
 /// cos θ_i and sin θ_i of every angle, padded with zeros to a multiple of [`ANGLE_CHUNK`]:
 /// a padding angle's value is 0 and its peak is kept at +∞, so it changes no peak and no
-/// minimum.
+/// minimum. With cos 2θ_i, sin 2θ_i and a weight (1, 0 for padding) for [`Screen::fit`].
 struct AngleTable {
     n: usize,
     pcos: Vec<f64>,
     psin: Vec<f64>,
+    cos2: Vec<f64>,
+    sin2: Vec<f64>,
+    weight: Vec<f64>,
 }
 
 impl AngleTable {
     fn new(angles: Angles) -> Self {
         let cs = angles.cos_sin();
         let padded = cs.len().div_ceil(ANGLE_CHUNK) * ANGLE_CHUNK;
+        let pad = |f: &dyn Fn(f64, f64) -> f64| -> Vec<f64> {
+            (0..padded)
+                .map(|i| cs.get(i).map_or(0.0, |&(c, s)| f(c, s)))
+                .collect()
+        };
         AngleTable {
             n: cs.len(),
-            pcos: (0..padded)
-                .map(|i| cs.get(i).map_or(0.0, |p| p.0))
-                .collect(),
-            psin: (0..padded)
-                .map(|i| cs.get(i).map_or(0.0, |p| p.1))
-                .collect(),
+            pcos: pad(&|c, _| c),
+            psin: pad(&|_, s| s),
+            // Double angles from the single ones (cos 2θ = c² − s², sin 2θ = 2cs): exact to
+            // rounding, which the screen's margin covers.
+            cos2: pad(&|c, s| c * c - s * s),
+            sin2: pad(&|c, s| 2.0 * c * s),
+            weight: pad(&|_, _| 1.0),
+        }
+    }
+}
+
+/// The per-lane test that decides whether a step can raise any angle's peak: the state
+/// (x, y) = (u1, u2) can only if it lies outside an ellipse inscribed in the polygon
+/// {|x cos θ_i + y sin θ_i| ≤ P_i for every angle i} that the running peaks P_i bound.
+/// Inside, every |u_θi| ≤ P_i, so skipping the step is exact; since peaks only grow, an
+/// ellipse once inscribed stays inscribed, and is refitted only now and then.
+///
+/// The test is `g11 x² + 2 g12 x y + g22 y² > lim`. The circle of radius min P_i (the
+/// first screen of issue 10, r > the smallest peak) is the case g = I; on real pairs r
+/// exceeds it at ~21 % of the lane-steps while a peak grows at ~9 %, because the polygon is
+/// far from round (RotD00 well below RotD100): an ellipse of its shape lets through little
+/// more than the steps that raise a peak.
+#[derive(Clone, Copy)]
+struct Screen {
+    g11: f64,
+    g12: f64,
+    g22: f64,
+    lim: f64,
+}
+
+/// Relative margin of the screen against rounding: the quadratic form (condition number ≤
+/// 99, see [`Screen::fit`]) and the fit are evaluated to ~1e-13, the projections |u_θ| to
+/// ~1e-16 of r; a point passed as inside is inside by 1e-9 and so below every P_i once
+/// rounded (P_i ≥ 1e-4 max P, else the circle is used, whose margin is relative to P_i).
+const SCREEN_MARGIN: f64 = 1e-9;
+
+impl Screen {
+    /// Passes every nonzero state: the start, where every peak is 0.
+    const OPEN: Screen = Screen {
+        g11: 1.0,
+        g12: 0.0,
+        g22: 1.0,
+        lim: 0.0,
+    };
+
+    /// Whether (x, y) may raise a peak (outside the ellipse).
+    #[inline(always)]
+    fn outside<const FMA: bool>(&self, x: f64, y: f64) -> bool {
+        let q = madd::<FMA>(
+            self.g11,
+            x * x,
+            madd::<FMA>(2.0 * self.g12, x * y, self.g22 * (y * y)),
+        );
+        q > self.lim
+    }
+
+    /// The ellipse for the peaks `p` (padded as [`AngleTable::pcos`]): its shape A0 from the
+    /// least-squares fit of P² by c0 + ca cos 2θ + cb sin 2θ (= e_θᵀ A0 e_θ with
+    /// A0 = [[c0 + ca, cb], [cb, c0 − ca]]; the anisotropy capped so that A0's eigenvalues
+    /// c0 ± √(ca² + cb²) differ at most 99-fold), scaled by s = min_i P_i² / e_iᵀ A0 e_i so
+    /// that the support √(e_iᵀ sA0 e_i) of E = {uᵀ (sA0)⁻¹ u ≤ 1} is at most P_i at every
+    /// angle: then |u·e_i| ≤ √(e_iᵀ sA0 e_i) ≤ P_i for u in E (Cauchy–Schwarz in the A
+    /// metric). The inscribed circle of radius min P_i where it is larger (or the peaks too
+    /// uneven for the margin, min P < 1e-4 max P).
+    #[inline(always)] // into the callers' target features (AVX-512 / AVX2 + FMA)
+    fn fit(p: &[f64], t: &AngleTable) -> Screen {
+        const C: usize = ANGLE_CHUNK;
+        let (mut pmin, mut pmax) = ([f64::INFINITY; C], [0.0_f64; C]);
+        for k in 0..p.len() / C {
+            let pk: &[f64; C] = p[k * C..k * C + C].try_into().expect("a chunk");
+            let w: &[f64; C] = t.weight[k * C..k * C + C].try_into().expect("a chunk");
+            for q in 0..C {
+                let v = if w[q] > 0.0 { pk[q] } else { 0.0 };
+                pmax[q] = if v > pmax[q] { v } else { pmax[q] };
+                pmin[q] = if pk[q] < pmin[q] { pk[q] } else { pmin[q] };
+            }
+        }
+        let pmin = pmin.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+        let pmax = pmax.iter().fold(0.0_f64, |a, &b| a.max(b));
+        let circle = Screen {
+            lim: pmin * pmin * (1.0 - SCREEN_MARGIN),
+            ..Screen::OPEN
+        };
+        // Written so that NaN (never expected) falls to the circle as well.
+        let even_enough = pmin > 1e-4 * pmax;
+        if !even_enough {
+            return circle;
+        }
+        // Normalized by max P: the sums stay O(1) whatever the record's scale.
+        let inv = 1.0 / pmax;
+        let (mut s0, mut sc, mut ss) = ([0.0_f64; C], [0.0_f64; C], [0.0_f64; C]);
+        for k in 0..p.len() / C {
+            let pk: &[f64; C] = p[k * C..k * C + C].try_into().expect("a chunk");
+            let w: &[f64; C] = t.weight[k * C..k * C + C].try_into().expect("a chunk");
+            let c2: &[f64; C] = t.cos2[k * C..k * C + C].try_into().expect("a chunk");
+            let s2: &[f64; C] = t.sin2[k * C..k * C + C].try_into().expect("a chunk");
+            for q in 0..C {
+                let v = if w[q] > 0.0 { pk[q] * inv } else { 0.0 };
+                let v2 = v * v;
+                s0[q] += v2;
+                sc[q] += v2 * c2[q];
+                ss[q] += v2 * s2[q];
+            }
+        }
+        let n = t.n as f64;
+        let c0 = s0.iter().sum::<f64>() / n;
+        let (mut ca, mut cb) = (
+            2.0 * sc.iter().sum::<f64>() / n,
+            2.0 * ss.iter().sum::<f64>() / n,
+        );
+        let r = (ca * ca + cb * cb).sqrt();
+        if r > 0.98 * c0 {
+            ca *= 0.98 * c0 / r;
+            cb *= 0.98 * c0 / r;
+        }
+        let mut scale = [f64::INFINITY; C];
+        for k in 0..p.len() / C {
+            let pk: &[f64; C] = p[k * C..k * C + C].try_into().expect("a chunk");
+            let w: &[f64; C] = t.weight[k * C..k * C + C].try_into().expect("a chunk");
+            let c2: &[f64; C] = t.cos2[k * C..k * C + C].try_into().expect("a chunk");
+            let s2: &[f64; C] = t.sin2[k * C..k * C + C].try_into().expect("a chunk");
+            // In f32: its division is several times cheaper than f64's, and the fit's
+            // cost is what limits how often it pays to refit. The quotient is within 3e-7
+            // (two conversions and one division, 6e-8 each; both operands normalized to
+            // O(1), P_i ≥ 1e-4 max P, D_i ≥ c0/99), so s·(1 − 1e-6) stays below the true
+            // minimum.
+            for q in 0..C {
+                let v = pk[q] * inv;
+                let d = c0 + ca * c2[q] + cb * s2[q];
+                let ratio = ((v * v) as f32 / d as f32) as f64;
+                let ratio = if w[q] > 0.0 { ratio } else { f64::INFINITY };
+                scale[q] = if ratio < scale[q] { ratio } else { scale[q] };
+            }
+        }
+        let s = scale.iter().fold(f64::INFINITY, |a, &b| a.min(b)) * (1.0 - 1e-6);
+        let det0 = c0 * c0 - ca * ca - cb * cb;
+        // Areas π·s·√det0·max P² and π·min P²: keep the larger screen.
+        let ellipse_larger = s * det0.sqrt() * pmax * pmax > pmin * pmin;
+        if !ellipse_larger {
+            return circle;
+        }
+        // uᵀ (s·max P²·A0)⁻¹ u ≤ 1  ⇔  uᵀ adj(A0) u ≤ s·det0·max P².
+        Screen {
+            g11: c0 - ca,
+            g12: -cb,
+            g22: c0 + ca,
+            lim: s * det0 * pmax * pmax * (1.0 - SCREEN_MARGIN),
         }
     }
 }
 
 /// Every angle's peak raised to |x cos θ + y sin θ| where larger (`peaks` padded as
-/// [`AngleTable::pcos`]), in chunks of [`ANGLE_CHUNK`] angles that vectorize: returns the
-/// new smallest peak and whether any peak grew (the latter computed only where `COUNT`).
+/// [`AngleTable::pcos`]), in chunks of [`ANGLE_CHUNK`] angles that vectorize: returns
+/// whether any peak grew.
 #[inline(always)]
-fn raise_all<const FMA: bool, const COUNT: bool>(
-    peaks: &mut [f64],
-    t: &AngleTable,
-    x: f64,
-    y: f64,
-) -> (f64, bool) {
+fn raise_all<const FMA: bool>(peaks: &mut [f64], t: &AngleTable, x: f64, y: f64) -> bool {
     const C: usize = ANGLE_CHUNK;
-    let mut m = [f64::INFINITY; C];
     let mut grew = [false; C];
     // Fixed-size chunks (array references): the form LLVM turns into one vector
     // instruction per operation; over slices it stays scalar.
@@ -99,32 +245,27 @@ fn raise_all<const FMA: bool, const COUNT: bool>(
         for q in 0..C {
             v[q] = madd::<FMA>(x, c[q], y * s[q]).abs();
         }
-        if COUNT {
-            for q in 0..C {
-                grew[q] |= v[q] > p[q];
-            }
+        for q in 0..C {
+            grew[q] |= v[q] > p[q];
         }
-        // Selects, not f64::max/min: their NaN rules block vectorization.
+        // Selects, not f64::max: its NaN rules block vectorization.
         for q in 0..C {
             p[q] = if v[q] > p[q] { v[q] } else { p[q] };
         }
-        for q in 0..C {
-            m[q] = if p[q] < m[q] { p[q] } else { m[q] };
-        }
     }
-    let least = m
-        .iter()
-        .fold(f64::INFINITY, |a, &b| if b < a { b } else { a });
-    (least, grew.iter().any(|&g| g))
+    grew.iter().any(|&g| g)
 }
 
-/// Lane-steps of a block's time loop, and how many of them took the angle update (r above
-/// the smallest peak) and really raised a peak: what makes a workload's cost.
+/// Lane-steps of a block's time loop, how many of them took the angle update (outside
+/// the lane's [`Screen`]), really raised a peak, and refitted the screen: what makes a
+/// workload's cost.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct HitCounts {
     pub lane_steps: u64,
     pub updates: u64,
     pub raises: u64,
+    /// Refits of the screen ([`Screen::fit`]).
+    pub fits: u64,
 }
 
 impl std::ops::AddAssign for HitCounts {
@@ -132,6 +273,7 @@ impl std::ops::AddAssign for HitCounts {
         self.lane_steps += o.lane_steps;
         self.updates += o.updates;
         self.raises += o.raises;
+        self.fits += o.fits;
     }
 }
 
@@ -140,16 +282,18 @@ impl std::ops::AddAssign for HitCounts {
 ///
 /// Per lane and component the arithmetic is the single-component backend's recurrence
 /// (the input terms formed off the u, v dependency chain, multiply-adds fused where the CPU
-/// has FMA), so the states equal the reference's to rounding. The lanes' test of r against
-/// their smallest peak is one compare across the block into a bit mask (no branch per
-/// lane, whose outcome is random at a quarter of the lane-steps); only the lanes above it
-/// take the angle update.
+/// has FMA), so the states equal the reference's to rounding. The lanes' screens are
+/// evaluated across the block into a bit mask (no branch per lane, whose outcome is random
+/// at a seventh of the lane-steps); only the lanes outside theirs take the angle update.
+/// `every_step` updates every lane at every step instead: the evaluation the screen must
+/// equal, bit for bit (tested).
 #[inline(always)]
 fn run_block_generic<const FMA: bool, const COUNT: bool>(
     b: &PairBlock,
     h1: &[f64],
     h2: &[f64],
     t: &AngleTable,
+    every_step: bool,
 ) -> (Vec<f64>, HitCounts) {
     let n = t.n;
     let np = t.pcos.len();
@@ -159,9 +303,9 @@ fn run_block_generic<const FMA: bool, const COUNT: bool>(
     }
     let (mut u1, mut v1) = ([0.0_f64; LANES], [0.0_f64; LANES]);
     let (mut u2, mut v2) = ([0.0_f64; LANES], [0.0_f64; LANES]);
-    // Per lane, the square of the smallest running peak over angles, lowered by 1e-12 so
-    // that r² > min2 holds wherever r exceeds that peak despite the squares' roundings.
-    let mut min2 = [0.0_f64; LANES];
+    // Per lane, the screen ([`Screen`]) and the updates since it was fitted.
+    let mut screen = [Screen::OPEN; LANES];
+    let mut raised_since_fit = [false; LANES];
     let ns = b.ns;
     let mut counts = HitCounts::default();
     for k in 0..h1.len().saturating_sub(1) {
@@ -170,7 +314,6 @@ fn run_block_generic<const FMA: bool, const COUNT: bool>(
             let p1 = substep_accel(h1[k], h1[k + 1], j + 1, ns);
             let q0 = substep_accel(h2[k], h2[k + 1], j, ns);
             let q1 = substep_accel(h2[k], h2[k + 1], j + 1, ns);
-            let mut r2 = [0.0_f64; LANES];
             for l in 0..LANES {
                 let lu1 = madd::<FMA>(b.b0u[l], p0, b.b1u[l] * p1);
                 let lv1 = madd::<FMA>(b.b0v[l], p0, b.b1v[l] * p1);
@@ -184,11 +327,13 @@ fn run_block_generic<const FMA: bool, const COUNT: bool>(
                 v1[l] = nv1;
                 u2[l] = nu2;
                 v2[l] = nv2;
-                r2[l] = madd::<FMA>(nu1, nu1, nu2 * nu2);
             }
             let mut mask = 0_u32;
             for l in 0..LANES {
-                mask |= ((r2[l] > min2[l]) as u32) << l;
+                mask |= (screen[l].outside::<FMA>(u1[l], u2[l]) as u32) << l;
+            }
+            if every_step {
+                mask = (1 << LANES) - 1;
             }
             if COUNT {
                 counts.updates += mask.count_ones() as u64;
@@ -196,12 +341,24 @@ fn run_block_generic<const FMA: bool, const COUNT: bool>(
             while mask != 0 {
                 let l = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
-                let (m, raised) =
-                    raise_all::<FMA, COUNT>(&mut peaks[l * np..(l + 1) * np], t, u1[l], u2[l]);
+                let lane = &mut peaks[l * np..(l + 1) * np];
+                let raised = raise_all::<FMA>(lane, t, u1[l], u2[l]);
                 if COUNT {
                     counts.raises += raised as u64;
                 }
-                min2[l] = (m * m) * (1.0 - 1e-12);
+                if raised {
+                    raised_since_fit[l] = true;
+                } else if raised_since_fit[l] {
+                    // A step let through that raised nothing: the ellipse lags the
+                    // polygon, which has grown since the fit. Refit (a fit costs about
+                    // two updates); where the polygon has not grown, a refit would give
+                    // the same ellipse.
+                    screen[l] = Screen::fit(lane, t);
+                    raised_since_fit[l] = false;
+                    if COUNT {
+                        counts.fits += 1;
+                    }
+                }
             }
         }
     }
@@ -217,8 +374,9 @@ fn run_block_avx512<const COUNT: bool>(
     h1: &[f64],
     h2: &[f64],
     t: &AngleTable,
+    every_step: bool,
 ) -> (Vec<f64>, HitCounts) {
-    run_block_generic::<true, COUNT>(b, h1, h2, t)
+    run_block_generic::<true, COUNT>(b, h1, h2, t, every_step)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -228,8 +386,9 @@ fn run_block_avx2<const COUNT: bool>(
     h1: &[f64],
     h2: &[f64],
     t: &AngleTable,
+    every_step: bool,
 ) -> (Vec<f64>, HitCounts) {
-    run_block_generic::<true, COUNT>(b, h1, h2, t)
+    run_block_generic::<true, COUNT>(b, h1, h2, t, every_step)
 }
 
 fn run_block<const COUNT: bool>(
@@ -237,20 +396,21 @@ fn run_block<const COUNT: bool>(
     h1: &[f64],
     h2: &[f64],
     t: &AngleTable,
+    every_step: bool,
 ) -> (Vec<f64>, HitCounts) {
     #[cfg(target_arch = "x86_64")]
     {
         let fma = std::arch::is_x86_feature_detected!("fma");
         if fma && std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU has AVX-512F and FMA (checked just above).
-            return unsafe { run_block_avx512::<COUNT>(b, h1, h2, t) };
+            return unsafe { run_block_avx512::<COUNT>(b, h1, h2, t, every_step) };
         }
         if fma && std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2 and FMA (checked just above).
-            return unsafe { run_block_avx2::<COUNT>(b, h1, h2, t) };
+            return unsafe { run_block_avx2::<COUNT>(b, h1, h2, t, every_step) };
         }
     }
-    run_block_generic::<false, COUNT>(b, h1, h2, t)
+    run_block_generic::<false, COUNT>(b, h1, h2, t, every_step)
 }
 
 /// A pair's excitation and the blocks of its time step; or why it cannot be computed.
@@ -298,9 +458,9 @@ fn pair_batch(
                 unreachable!("tasks are made for prepared pairs only")
             };
             let out = if count {
-                run_block::<true>(&bs[bi], h1, h2, &table)
+                run_block::<true>(&bs[bi], h1, h2, &table, false)
             } else {
-                run_block::<false>(&bs[bi], h1, h2, &table)
+                run_block::<false>(&bs[bi], h1, h2, &table, false)
             };
             (pi, bi, out)
         })
@@ -549,6 +709,49 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The screen skips only what cannot change a peak: the peaks equal, bit for bit, those
+    /// of updating every angle at every step (the same arithmetic, no skip), on every block
+    /// of broadband pairs, the (a, a) pair whose polygon is a segment (the circle's case) and
+    /// a pair of one component and zero, in samples and peer, at 180 and 37 angles.
+    #[test]
+    fn screen_changes_no_peak_bit_for_bit() {
+        let grid = OscillatorGrid::new(
+            vec![0.01, 0.022, 0.05, 0.1, 0.3, 1.0, 2.5, 7.0, 20.0],
+            vec![0.0, 0.05, 0.3],
+        )
+        .unwrap();
+        let mut pairs = synthetic_pairs();
+        pairs.push(PairInput {
+            id: "zero".into(),
+            h2_mps2: vec![0.0; pairs[1].h1_mps2.len()],
+            ..pairs[1].clone()
+        });
+        let mut skipped = 0_u64;
+        for peaks in [PeakMode::Samples, PeakMode::Peer] {
+            for n in [180, 37] {
+                let t = AngleTable::new(Angles { n });
+                for p in &pairs {
+                    for (bi, b) in blocks(&grid, p.dt_s, peaks).iter().enumerate() {
+                        let (screened, c) = run_block::<true>(b, &p.h1_mps2, &p.h2_mps2, &t, false);
+                        let (every, _) = run_block::<true>(b, &p.h1_mps2, &p.h2_mps2, &t, true);
+                        skipped += c.lane_steps - c.updates;
+                        for (i, (a, e)) in screened.iter().zip(&every).enumerate() {
+                            assert!(
+                                a.to_bits() == e.to_bits(),
+                                "pair {}, {peaks}, {n} angles, block {bi}, lane {}, angle {}: screened {a:e}, every step {e:e}",
+                                p.id,
+                                i / t.pcos.len(),
+                                i % t.pcos.len()
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        // The comparison means something only where steps were skipped.
+        assert!(skipped > 100_000, "{skipped} lane-steps skipped");
     }
 
     /// The hit counts `quakespec bench --pairs` prints: one lane-step per (pair, T > 0
