@@ -124,6 +124,11 @@ const CHECKS: &[(&str, &[Precision], Check)] = &[
         F32,
         auto_finishes_pairs_on_the_cpu_after_device_loss,
     ),
+    (
+        "long_sub_stepped_record_matches_the_cpu",
+        BOTH,
+        long_sub_stepped_record_matches_the_cpu,
+    ),
 ];
 
 fn main() {
@@ -277,6 +282,24 @@ fn matches_the_cpu_on_real_records(gpu: &'static GpuBackend) -> Result<(), Faile
         matches_the_cpu(gpu, &what, &c, &with_peaks(peaks))?;
     }
     Ok(())
+}
+
+/// A record long enough that one chunk of the time loop (4096 steps) passes more loop
+/// headers than llvmpipe allows an invocation (65535) at PEER's sub-steps: dt = 0.02 s,
+/// 12 000 samples, T = 0.01 s (ns = 20, 90 112 passes a chunk). Where the chunks were not
+/// cut, lavapipe ended the loops silently and the next chunk started from a wrong state
+/// (SV 35 % above the CPU's at T = 0.01 s).
+fn long_sub_stepped_record_matches_the_cpu(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    let c = Case {
+        recs: vec![bench::broadband_record("long_dt002", 12_000, 0.02, 7)],
+        grid: OscillatorGrid::new(vec![0.01, 0.013, 0.03, 0.2, 1.0], vec![0.05]).unwrap(),
+    };
+    matches_the_cpu(
+        gpu,
+        "12 000 samples at 0.02 s, --peaks peer",
+        &c,
+        &with_peaks(PeakMode::Peer),
+    )
 }
 
 /// `--peaks exact` is refused with the way out named, not computed some other way.

@@ -318,11 +318,23 @@ pub const MAX_OSC_STEPS_PER_DISPATCH: u64 = 1 << 28;
 
 /// Chunk length for a batch of `n_osc` oscillators of at most `max_ns` sub-steps per step:
 /// `steps_per_dispatch`, or fewer steps where the batch is so wide (or so sub-stepped)
-/// that [`MAX_OSC_STEPS_PER_DISPATCH`], counted in sub-steps, binds.
-pub fn chunk_len(n_osc: u32, max_ns: u32, steps_per_dispatch: u32) -> u32 {
-    let per_step = n_osc.max(1) as u64 * max_ns.max(1) as u64;
+/// that [`MAX_OSC_STEPS_PER_DISPATCH`], counted in sub-steps, binds, or where `loop_limit`
+/// does: on a software adapter, the loop-header passes one invocation may make
+/// ([`super::pairs_layout::SOFTWARE_LOOP_ITERATIONS`]; llvmpipe silently ends the loops
+/// past it). The kernel's record step passes its loop headers 2 + ns times (the step and
+/// its sub-step loop with the exit), counted as ns + 4 for margin: at PEER's ns = 20
+/// (T = 0.01 s, dt = 0.02 s) 4096 steps would pass 90 112 times, and the state carried into
+/// the next chunk would be a step ~3000's, not step 4096's (measured: SV 35 % off).
+pub fn chunk_len(n_osc: u32, max_ns: u32, steps_per_dispatch: u32, loop_limit: Option<u64>) -> u32 {
+    let ns = max_ns.max(1) as u64;
+    let per_step = n_osc.max(1) as u64 * ns;
     let by_budget = (MAX_OSC_STEPS_PER_DISPATCH / per_step).max(1);
-    (steps_per_dispatch as u64).min(by_budget).max(1) as u32
+    let mut len = (steps_per_dispatch as u64).min(by_budget);
+    if let Some(limit) = loop_limit {
+        // 64 passes spare for the chunk's own exit and what else the compiler loops over.
+        len = len.min(limit.saturating_sub(64) / (ns + 4));
+    }
+    len.max(1) as u32
 }
 
 /// Chunks of the time loop: (step0, nsteps) pairs covering steps 0 .. max_steps, each at

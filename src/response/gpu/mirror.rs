@@ -85,7 +85,7 @@ pub fn compute(
         let (_, _, row_len) = limits.dispatch_shape(batch.n_osc());
         for (step0, nsteps) in layout::chunks(
             batch.max_steps,
-            layout::chunk_len(batch.n_osc(), batch.max_ns, steps_per_dispatch),
+            layout::chunk_len(batch.n_osc(), batch.max_ns, steps_per_dispatch, None),
         ) {
             let params = Params {
                 step0,

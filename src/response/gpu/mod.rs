@@ -470,7 +470,7 @@ impl GpuBackend {
         let mut first = true;
         for (step0, nsteps) in layout::chunks(
             b.max_steps,
-            layout::chunk_len(b.n_osc, b.max_ns, self.steps_per_dispatch),
+            layout::chunk_len(b.n_osc, b.max_ns, self.steps_per_dispatch, self.loop_limit),
         ) {
             // Staged writes land before the next submission's commands, so each chunk sees
             // its own step0.

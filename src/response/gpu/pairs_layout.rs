@@ -344,7 +344,7 @@ pub fn chunk_len(
         let by_loops = limit.saturating_sub(LOOP_SPARE) / per_step;
         if by_loops == 0 {
             return Err(ResponseError::Unsupported(format!(
-                "{max_ns} sub-steps per record step × {n_angles} angles need {per_step} loop                  iterations per step, more than this software adapter runs in one shader                  invocation ({limit}); use the CPU backend, fewer --angles or --peaks samples"
+                "{max_ns} sub-steps per record step × {n_angles} angles need {per_step} loop iterations per step, more than this software adapter runs in one shader invocation ({limit}); use the CPU backend, fewer --angles or --peaks samples"
             )));
         }
         len = len.min(by_loops);

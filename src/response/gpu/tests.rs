@@ -328,8 +328,13 @@ fn planning_respects_the_limits() {
         vec![(0, 10)]
     );
     // The watchdog budget counts sub-steps: 2^20 oscillators of 16 sub-steps get 16 steps.
-    assert_eq!(layout::chunk_len(1 << 20, 1, 4096), 256);
-    assert_eq!(layout::chunk_len(1 << 20, 16, 4096), 16);
+    assert_eq!(layout::chunk_len(1 << 20, 1, 4096, None), 256);
+    assert_eq!(layout::chunk_len(1 << 20, 16, 4096, None), 16);
+    // llvmpipe's loop limit: (65535 − 64) / (ns + 4) steps; at ns = 1 it does not bind.
+    let lp = Some(pairs_layout::SOFTWARE_LOOP_ITERATIONS);
+    assert_eq!(layout::chunk_len(333, 1, 4096, lp), 4096);
+    assert_eq!(layout::chunk_len(333, 20, 4096, lp), 2727);
+    assert_eq!(layout::chunk_len(333, 4096, 4096, lp), 15);
 }
 
 // ---- Real records ----------------------------------------------------------------------
