@@ -277,11 +277,5 @@ fn time_pairs(
             pct(h.fits)
         );
     }
-    if let (Some(c), Some(g)) = (
-        figures.iter().find(|(f, _)| f.label == "cpu"),
-        figures.iter().find(|(f, _)| f.label == "gpu"),
-    ) {
-        println!("gpu / cpu: {:.2}x", g.0.steps_per_s() / c.0.steps_per_s());
-    }
     Ok(())
 }
