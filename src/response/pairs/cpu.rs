@@ -54,6 +54,15 @@ const ANGLE_CHUNK: usize = 8;
 /// reference ([`CpuBackend`] refuses them).
 const MAX_ANGLES: usize = 1024;
 
+/// Chunk `k` of [`ANGLE_CHUNK`] values of `v`, as an array reference: the form LLVM turns
+/// into one vector instruction per operation (over slices the loops stay scalar).
+#[inline(always)]
+fn chunk(v: &[f64], k: usize) -> &[f64; ANGLE_CHUNK] {
+    v[k * ANGLE_CHUNK..(k + 1) * ANGLE_CHUNK]
+        .try_into()
+        .expect("a whole chunk")
+}
+
 /// cos θ_i and sin θ_i of every angle, padded with zeros to a multiple of [`ANGLE_CHUNK`]:
 /// a padding angle's value is 0 and its peak is kept at +∞, so it changes no peak and no
 /// minimum. With cos 2θ_i, sin 2θ_i and a weight (1, 0 for padding) for [`Screen::fit`].
@@ -146,8 +155,8 @@ impl Screen {
         const C: usize = ANGLE_CHUNK;
         let (mut pmin, mut pmax) = ([f64::INFINITY; C], [0.0_f64; C]);
         for k in 0..p.len() / C {
-            let pk: &[f64; C] = p[k * C..k * C + C].try_into().expect("a chunk");
-            let w: &[f64; C] = t.weight[k * C..k * C + C].try_into().expect("a chunk");
+            let pk = chunk(p, k);
+            let w = chunk(&t.weight, k);
             for q in 0..C {
                 let v = if w[q] > 0.0 { pk[q] } else { 0.0 };
                 pmax[q] = if v > pmax[q] { v } else { pmax[q] };
@@ -169,10 +178,10 @@ impl Screen {
         let inv = 1.0 / pmax;
         let (mut s0, mut sc, mut ss) = ([0.0_f64; C], [0.0_f64; C], [0.0_f64; C]);
         for k in 0..p.len() / C {
-            let pk: &[f64; C] = p[k * C..k * C + C].try_into().expect("a chunk");
-            let w: &[f64; C] = t.weight[k * C..k * C + C].try_into().expect("a chunk");
-            let c2: &[f64; C] = t.cos2[k * C..k * C + C].try_into().expect("a chunk");
-            let s2: &[f64; C] = t.sin2[k * C..k * C + C].try_into().expect("a chunk");
+            let pk = chunk(p, k);
+            let w = chunk(&t.weight, k);
+            let c2 = chunk(&t.cos2, k);
+            let s2 = chunk(&t.sin2, k);
             for q in 0..C {
                 let v = if w[q] > 0.0 { pk[q] * inv } else { 0.0 };
                 let v2 = v * v;
@@ -194,10 +203,10 @@ impl Screen {
         }
         let mut scale = [f64::INFINITY; C];
         for k in 0..p.len() / C {
-            let pk: &[f64; C] = p[k * C..k * C + C].try_into().expect("a chunk");
-            let w: &[f64; C] = t.weight[k * C..k * C + C].try_into().expect("a chunk");
-            let c2: &[f64; C] = t.cos2[k * C..k * C + C].try_into().expect("a chunk");
-            let s2: &[f64; C] = t.sin2[k * C..k * C + C].try_into().expect("a chunk");
+            let pk = chunk(p, k);
+            let w = chunk(&t.weight, k);
+            let c2 = chunk(&t.cos2, k);
+            let s2 = chunk(&t.sin2, k);
             // In f32: its division is several times cheaper than f64's, and the fit's
             // cost is what limits how often it pays to refit. The quotient is within 3e-7
             // (two conversions and one division, 6e-8 each; both operands normalized to
@@ -239,8 +248,8 @@ fn raise_all<const FMA: bool>(peaks: &mut [f64], t: &AngleTable, x: f64, y: f64)
     // instruction per operation; over slices it stays scalar.
     for k in 0..peaks.len() / C {
         let p: &mut [f64; C] = (&mut peaks[k * C..k * C + C]).try_into().expect("a chunk");
-        let c: &[f64; C] = t.pcos[k * C..k * C + C].try_into().expect("a chunk");
-        let s: &[f64; C] = t.psin[k * C..k * C + C].try_into().expect("a chunk");
+        let c = chunk(&t.pcos, k);
+        let s = chunk(&t.psin, k);
         let mut v = [0.0_f64; C];
         for q in 0..C {
             v[q] = madd::<FMA>(x, c[q], y * s[q]).abs();
