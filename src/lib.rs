@@ -4,7 +4,8 @@
 //! [`grid`] (periods x damping ratios) -> [`response`] (peak oscillator responses, on a
 //! backend) -> [`spectra`] (SD, SV, SA, PSV, PSA) -> [`output`] (files), [`plot`]; then
 //! [`stats`] (suite statistics), [`design`] (code design spectra) and [`scale`]. [`pairs`]
-//! decides which records are horizontal pairs, for rotated spectra.
+//! decides which records are horizontal pairs, for rotated spectra. [`structure`] reads
+//! structures and finds their modes.
 
 pub mod bench;
 pub mod design;
@@ -18,4 +19,5 @@ pub mod run;
 pub mod scale;
 pub mod spectra;
 pub mod stats;
+pub mod structure;
 pub mod units;

@@ -10,6 +10,16 @@ pub const G_MPS2: f64 = 9.806_65;
 /// 1 gal = 1 cm/s².
 pub const GAL_MPS2: f64 = 0.01;
 
+/// The avoirdupois pound, kg (exact by the 1959 agreement).
+pub const LB_KG: f64 = 0.453_592_37;
+
+/// One kip (1000 lbf), N: a thousand pounds under standard gravity (exact).
+pub const KIP_N: f64 = 1000.0 * LB_KG * G_MPS2;
+
+/// One kip·s²/in, the US customary mass unit of structural analysis (a kip of force per
+/// in/s² of acceleration), kg.
+pub const KIP_S2_PER_IN_KG: f64 = KIP_N / 0.0254;
+
 /// Length unit of the displacement and velocity columns (`--length-unit`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LengthUnit {
