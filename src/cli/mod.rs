@@ -6,6 +6,7 @@ mod compute;
 mod design;
 mod input;
 mod merge;
+mod modal;
 mod plot;
 mod scale;
 mod suite;
@@ -41,6 +42,8 @@ pub enum Command {
     Design(design::DesignArgs),
     /// Scale records (spectra.csv) or horizontal pairs (rotd.csv) to a target spectrum.
     Scale(scale::ScaleArgs),
+    /// Natural modes of a structure: periods, participation, effective masses, shapes.
+    Modal(modal::ModalArgs),
 }
 
 /// How a command ended when it did not fail outright.
@@ -84,5 +87,6 @@ pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
         Command::Suite(a) => suite::run(a),
         Command::Design(a) => design::run(a),
         Command::Scale(a) => scale::run(a),
+        Command::Modal(a) => modal::run(a),
     }
 }

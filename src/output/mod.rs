@@ -7,7 +7,8 @@
 //! - whole, where the content is at hand: a value borrowing it that implements
 //!   [`WholeFile`] (`write(path)`): [`spectra_csv::RecordCsv`], [`tripartite_csv::TripartiteCsv`],
 //!   [`suite_csv::SuiteCsv`], [`scale_factors_csv::ScaleFactorsCsv`],
-//!   [`target_csv::TargetCsv`], [`run_json::RunJson`], [`image::SvgFile`], [`image::PngFile`].
+//!   [`target_csv::TargetCsv`], [`modes_csv::ModesCsv`], [`modes_csv::ModeShapesCsv`],
+//!   [`run_json::RunJson`], [`image::SvgFile`], [`image::PngFile`].
 //!
 //! Either way the file is written to a temporary file in the destination folder and
 //! renamed into place ([`atomic`]), so a crash or a failed record never leaves a
@@ -19,6 +20,7 @@ pub mod atomic;
 pub mod csv_read;
 pub mod image;
 pub mod layout;
+pub mod modes_csv;
 pub mod pair_plot_files;
 pub mod pair_scale_factors_csv;
 pub mod pairs_csv;
@@ -36,6 +38,7 @@ use std::path::{Path, PathBuf};
 
 pub use image::{PngFile, RecordPlotFiles, SvgFile};
 pub use layout::{PairFile, RecordFile, RunLayout, record_stem};
+pub use modes_csv::{ModeShapesCsv, ModesCsv};
 pub use problems_csv::{ProblemStatus, ProblemsCsvWriter};
 pub use records_csv::RecordsCsvWriter;
 pub use run_json::RunJson;

@@ -1,0 +1,63 @@
+//! `quakespec modal STRUCTURE --out DIR`: the natural modes of a shear building, written as
+//! `modes.csv` and `mode_shapes.csv` in DIR, with a summary on stdout.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use quakespec::output::{ModeShapesCsv, ModesCsv, WholeFile};
+use quakespec::structure::{Modes, shear_building};
+
+use super::Outcome;
+
+#[derive(Debug, clap::Args)]
+pub struct ModalArgs {
+    /// Shear-building CSV, a row per storey from the base up:
+    /// storey,height_<m|ft|in>,mass_<kg|kip_s2/in> or weight_kip,stiffness_<N/m|kN/m|kip/in>.
+    pub structure: PathBuf,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+pub fn run(args: ModalArgs) -> anyhow::Result<Outcome> {
+    let structure = shear_building::read(&args.structure)?;
+    let modes = Modes::solve(&structure)?;
+    let modes_path = args.out.join("modes.csv");
+    let shapes_path = args.out.join("mode_shapes.csv");
+    ModesCsv {
+        structure: &structure,
+        modes: &modes,
+    }
+    .write(&modes_path)
+    .context("writing modes.csv")?;
+    ModeShapesCsv {
+        structure: &structure,
+        modes: &modes,
+    }
+    .write(&shapes_path)
+    .context("writing mode_shapes.csv")?;
+    let unit = structure.mass_unit;
+    println!(
+        "{}: {} storeys, total mass {:.6} {}",
+        structure.name,
+        structure.n_dof(),
+        modes.total_mass_kg / unit.kg(),
+        unit.suffix()
+    );
+    println!("mode  period_s  frequency_hz  mass_ratio  cumulative");
+    for (k, m) in modes.modes.iter().enumerate() {
+        println!(
+            "{:>4}  {:>8.4}  {:>12.4}  {:>10.4}  {:>10.4}",
+            k + 1,
+            m.period_s,
+            m.frequency_hz,
+            m.effective_mass_ratio,
+            m.cumulative_mass_ratio
+        );
+    }
+    println!(
+        "written to {}",
+        super::path_list(&[modes_path, shapes_path])
+    );
+    Ok(Outcome::AllGood)
+}
