@@ -47,7 +47,9 @@ fn chopra_five_storey_frame_end_to_end() {
         .arg(&out)
         .assert()
         .success()
-        .stdout(predicate::str::contains("chopra_5storey.csv: 5 storeys"));
+        .stdout(predicate::str::contains(
+            "chopra_5storey.csv: 5 degrees of freedom",
+        ));
 
     let (header, rows) = read_csv(&out.join("modes.csv"));
     assert_eq!(
@@ -185,4 +187,83 @@ fn bad_structures_exit_2_naming_file_and_line() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains("missing.csv"));
+}
+
+/// The general-matrix form: Chopra's frame as M and K in SI, the same periods as the
+/// shear-building CSV (two readers, one eigen solver) to 1e-12.
+#[test]
+fn general_matrices_match_the_shear_building() {
+    let dir = tempfile::tempdir().unwrap();
+    let (m, k) = (45_359.237, 31.54 * 4_448.221_615_260_5 / 0.0254);
+    let mut mass = String::from("f1,f2,f3,f4,f5\n");
+    let mut stiff = mass.clone();
+    for i in 0..5_usize {
+        let row_m: Vec<String> = (0..5)
+            .map(|j| if i == j { m.to_string() } else { "0".into() })
+            .collect();
+        let row_k: Vec<String> = (0..5)
+            .map(|j| {
+                let v = match i.abs_diff(j) {
+                    0 if i < 4 => 2.0 * k,
+                    0 => k,
+                    1 => -k,
+                    _ => 0.0,
+                };
+                v.to_string()
+            })
+            .collect();
+        mass += &(row_m.join(",") + "\n");
+        stiff += &(row_k.join(",") + "\n");
+    }
+    let (mp, kp) = (dir.path().join("M.csv"), dir.path().join("K.csv"));
+    std::fs::write(&mp, mass).unwrap();
+    std::fs::write(&kp, stiff).unwrap();
+    let (general, storeys) = (dir.path().join("g"), dir.path().join("s"));
+    qs().arg("modal")
+        .arg("--mass")
+        .arg(&mp)
+        .arg("--stiffness")
+        .arg(&kp)
+        .arg("--out")
+        .arg(&general)
+        .assert()
+        .success();
+    qs().arg("modal")
+        .arg(sample("chopra_5storey.csv"))
+        .arg("--out")
+        .arg(&storeys)
+        .assert()
+        .success();
+    let (hg, rg) = read_csv(&general.join("modes.csv"));
+    let (_, rs) = read_csv(&storeys.join("modes.csv"));
+    assert_eq!(hg[4], "effective_mass_kg");
+    for (g, s) in rg.iter().zip(&rs) {
+        let (tg, ts) = (num(&g[1]), num(&s[1]));
+        assert!(
+            (tg - ts).abs() < 1e-12 * ts,
+            "mode {}: {tg} s against {ts} s",
+            g[0]
+        );
+        let (eg, es) = (num(&g[5]), num(&s[5]));
+        assert!(
+            (eg - es).abs() < 1e-12,
+            "mode {}: ratio {eg} against {es}",
+            g[0]
+        );
+    }
+    let (header, rows) = read_csv(&general.join("mode_shapes.csv"));
+    assert_eq!(&header[..2], ["dof", "phi_1"]);
+    assert_eq!(rows[0][0], "f1");
+
+    // Both forms at once is a usage error.
+    qs().arg("modal")
+        .arg(sample("chopra_5storey.csv"))
+        .arg("--mass")
+        .arg(&mp)
+        .arg("--stiffness")
+        .arg(&kp)
+        .arg("--out")
+        .arg(&general)
+        .assert()
+        .code(2);
 }

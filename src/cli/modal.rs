@@ -1,11 +1,12 @@
-//! `quakespec modal STRUCTURE --out DIR`: the natural modes of a shear building, written as
+//! `quakespec modal STRUCTURE --out DIR` (or `--mass M.csv --stiffness K.csv [--influence
+//! r.csv]`): the natural modes of a shear building or of general matrices, written as
 //! `modes.csv` and `mode_shapes.csv` in DIR, with a summary on stdout.
 
 use std::path::PathBuf;
 
 use anyhow::Context;
 use quakespec::output::{ModeShapesCsv, ModesCsv, WholeFile};
-use quakespec::structure::{Modes, shear_building};
+use quakespec::structure::{Modes, matrices, shear_building};
 
 use super::Outcome;
 
@@ -13,14 +14,29 @@ use super::Outcome;
 pub struct ModalArgs {
     /// Shear-building CSV, a row per storey from the base up:
     /// storey,height_<m|ft|in>,mass_<kg|kip_s2/in> or weight_kip,stiffness_<N/m|kN/m|kip/in>.
-    pub structure: PathBuf,
+    #[arg(required_unless_present = "mass", conflicts_with = "mass")]
+    pub structure: Option<PathBuf>,
+    /// General mass matrix M, kg: a header of degree-of-freedom names, one row each.
+    #[arg(long, requires = "stiffness")]
+    pub mass: Option<PathBuf>,
+    /// General stiffness matrix K, N/m, laid out as --mass.
+    #[arg(long, requires = "mass")]
+    pub stiffness: Option<PathBuf>,
+    /// Influence vector r of the general matrices: header `r`, one row per degree of
+    /// freedom (default: all 1).
+    #[arg(long, requires = "mass")]
+    pub influence: Option<PathBuf>,
     /// Output folder (created if missing).
     #[arg(long)]
     pub out: PathBuf,
 }
 
 pub fn run(args: ModalArgs) -> anyhow::Result<Outcome> {
-    let structure = shear_building::read(&args.structure)?;
+    let structure = match (&args.structure, &args.mass, &args.stiffness) {
+        (Some(path), _, _) => shear_building::read(path)?,
+        (None, Some(m), Some(k)) => matrices::read(m, k, args.influence.as_deref())?,
+        _ => unreachable!("clap requires STRUCTURE or --mass with --stiffness"),
+    };
     let modes = Modes::solve(&structure)?;
     let modes_path = args.out.join("modes.csv");
     let shapes_path = args.out.join("mode_shapes.csv");
@@ -38,7 +54,7 @@ pub fn run(args: ModalArgs) -> anyhow::Result<Outcome> {
     .context("writing mode_shapes.csv")?;
     let unit = structure.mass_unit;
     println!(
-        "{}: {} storeys, total mass {:.6} {}",
+        "{}: {} degrees of freedom, total mass {:.6} {}",
         structure.name,
         structure.n_dof(),
         modes.total_mass_kg / unit.kg(),

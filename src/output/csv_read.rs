@@ -250,6 +250,11 @@ impl Row<'_> {
         })
     }
 
+    /// The row's 1-based line in the file (for a message about it given later).
+    pub fn line(&self) -> usize {
+        self.index.line_at(self.byte)
+    }
+
     /// An error about this row, naming its line.
     pub fn error(&self, message: String) -> OutputError {
         error_at(self.path, self.index, self.byte, message)

@@ -50,10 +50,16 @@ impl WholeFile for ModesCsv<'_> {
     }
 }
 
-/// The columns of `mode_shapes.csv` for `n` modes: the storey, its elevation, then
-/// `phi_1..phi_n` (mass-normalized) and `phi_1_roof..phi_n_roof` (1 at the roof).
-pub fn mode_shapes_columns(n: usize) -> Vec<String> {
-    let mut cols = vec!["storey".to_string(), "elevation_m".to_string()];
+/// The columns of `mode_shapes.csv` for `n` modes: the storey and its elevation (a shear
+/// building) or the degree of freedom (general matrices), then `phi_1..phi_n`
+/// (mass-normalized) and `phi_1_roof..phi_n_roof` (1 at the roof, the last degree of
+/// freedom).
+pub fn mode_shapes_columns(n: usize, storeys: bool) -> Vec<String> {
+    let mut cols = if storeys {
+        vec!["storey".to_string(), "elevation_m".to_string()]
+    } else {
+        vec!["dof".to_string()]
+    };
     cols.extend((1..=n).map(|k| format!("phi_{k}")));
     cols.extend((1..=n).map(|k| format!("phi_{k}_roof")));
     cols
@@ -72,9 +78,16 @@ impl WholeFile for ModeShapesCsv<'_> {
         let sqrt_unit = s.mass_unit.kg().sqrt();
         let roof: Vec<_> = self.modes.modes.iter().map(|m| m.phi_roof()).collect();
         let mut w = csv_writer(buf);
-        w.write_record(mode_shapes_columns(self.modes.modes.len()))?;
-        for (j, z) in s.elevations_m().into_iter().enumerate() {
-            let mut row = vec![s.dof_labels[j].clone(), fmt_f64(z)];
+        let elevations = s.elevations_m();
+        w.write_record(mode_shapes_columns(
+            self.modes.modes.len(),
+            elevations.is_some(),
+        ))?;
+        for j in 0..s.n_dof() {
+            let mut row = vec![s.dof_labels[j].clone()];
+            if let Some(z) = &elevations {
+                row.push(fmt_f64(z[j]));
+            }
             row.extend(
                 self.modes
                     .modes

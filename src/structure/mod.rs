@@ -1,14 +1,17 @@
 //! Structures: the mass and stiffness matrices of a linear structure, and its modes.
 //!
 //! Input is a shear building ([`shear_building`]: one CSV row per storey, units in the
-//! column names), converted to SI on reading; [`modes`] solves the generalized symmetric
+//! column names), converted to SI on reading, or general matrices ([`matrices`]); [`modes`] solves the generalized symmetric
 //! eigenproblem K φ = ω² M φ with nalgebra and derives what response-spectrum and
 //! response-history analyses need per mode (period, participation factor, effective modal
 //! mass). Everything inside is SI (kg, N/m, m); the input's mass unit is kept so outputs
 //! can be given back in it.
 
+pub mod matrices;
 pub mod modes;
 pub mod shear_building;
+
+use std::path::PathBuf;
 
 use nalgebra::{DMatrix, DVector};
 
@@ -53,8 +56,9 @@ pub struct Structure {
     pub name: String,
     /// One label per degree of freedom, base to roof (a shear building's `storey` column).
     pub dof_labels: Vec<String>,
-    /// Each storey's own height (floor to floor), m, base first.
-    pub storey_heights_m: Vec<f64>,
+    /// A shear building's storey heights (floor to floor), m, base first; `None` for
+    /// general matrices, whose degrees of freedom need not be floors.
+    pub storey_heights_m: Option<Vec<f64>>,
     /// M, kg.
     pub mass_kg: DMatrix<f64>,
     /// K, N/m.
@@ -70,15 +74,19 @@ impl Structure {
         self.dof_labels.len()
     }
 
-    /// Elevation of each floor above the base, m (the running sum of storey heights).
-    pub fn elevations_m(&self) -> Vec<f64> {
-        self.storey_heights_m
-            .iter()
-            .scan(0.0, |z, h| {
-                *z += h;
-                Some(*z)
-            })
-            .collect()
+    /// Elevation of each floor above the base, m (the running sum of storey heights), for
+    /// a shear building.
+    pub fn elevations_m(&self) -> Option<Vec<f64>> {
+        let heights = self.storey_heights_m.as_ref()?;
+        Some(
+            heights
+                .iter()
+                .scan(0.0, |z, h| {
+                    *z += h;
+                    Some(*z)
+                })
+                .collect(),
+        )
     }
 
     /// The total mass excited by the ground motion, rᵀ M r, kg (Σ of the effective modal
@@ -97,4 +105,7 @@ pub enum StructureError {
     /// The matrices admit no modes (M not positive definite, K not positive definite).
     #[error("{name}: {message}")]
     Eigen { name: String, message: String },
+    /// A general matrix file is read but unfit (not positive definite, sizes that differ).
+    #[error("{path}: {message}")]
+    Matrix { path: PathBuf, message: String },
 }

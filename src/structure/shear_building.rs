@@ -186,7 +186,7 @@ pub fn shear_building(
     Structure {
         name,
         dof_labels: labels,
-        storey_heights_m,
+        storey_heights_m: Some(storey_heights_m),
         mass_kg: mass,
         stiffness_npm: k,
         influence: DVector::from_element(n, 1.0),
@@ -215,7 +215,7 @@ mod tests {
         .unwrap();
         assert_eq!(s.dof_labels, ["1", "2", "3"]);
         assert_eq!(s.mass_unit, MassUnit::Kg);
-        assert_eq!(s.elevations_m(), [4.0, 7.0, 10.0]);
+        assert_eq!(s.elevations_m(), Some(vec![4.0, 7.0, 10.0]));
         let k = DMatrix::from_row_slice(
             3,
             3,
@@ -249,12 +249,12 @@ mod tests {
         let (mw, mm) = (by_weight.mass_kg[(0, 0)], by_mass.mass_kg[(0, 0)]);
         assert!((mw - 45_359.237).abs() < 1e-9, "100 kip/g = {mw} kg");
         assert!((mm - mw).abs() < 1e-12 * mw, "{mm} kg against {mw} kg");
-        assert!((by_weight.storey_heights_m[0] - 3.6576).abs() < 1e-15);
-        assert!((by_mass.storey_heights_m[0] - 3.6576).abs() < 1e-15);
+        assert!((by_weight.storey_heights_m.unwrap()[0] - 3.6576).abs() < 1e-15);
+        assert!((by_mass.storey_heights_m.unwrap()[0] - 3.6576).abs() < 1e-15);
         // 31.54 kip/in = 31.54 · 4448.2216152605 N / 0.0254 m.
         let k = by_weight.stiffness_npm[(0, 0)];
         assert!(
-            (k - 31.54 * 4448.221_615_260_5 / 0.0254).abs() < 1e-6,
+            (k - 31.54 * 4_448.221_615_260_5 / 0.0254).abs() < 1e-6,
             "{k} N/m"
         );
         let kn = read_str("storey,height_m,mass_kg,stiffness_kN/m\n1,3,1,2.5\n").unwrap();
