@@ -142,6 +142,18 @@ fn chopra_five_storey_frame_end_to_end() {
         );
         assert_eq!(num(&rows[4][6 + n]), 1.0);
     }
+    let svg = std::fs::read_to_string(out.join("mode_shapes.svg")).unwrap();
+    assert!(
+        svg.starts_with("<svg") || svg.starts_with("<?xml"),
+        "{}",
+        &svg[..40]
+    );
+    for n in 1..=5 {
+        assert!(
+            svg.contains(&format!("mode {n}, T = ")),
+            "mode {n} in the legend"
+        );
+    }
 }
 
 #[test]

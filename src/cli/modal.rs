@@ -1,11 +1,13 @@
 //! `quakespec modal STRUCTURE --out DIR` (or `--mass M.csv --stiffness K.csv [--influence
 //! r.csv]`): the natural modes of a shear building or of general matrices, written as
-//! `modes.csv` and `mode_shapes.csv` in DIR, with a summary on stdout.
+//! `modes.csv`, `mode_shapes.csv` and the plot `mode_shapes.svg` in DIR, with a summary on
+//! stdout.
 
 use std::path::PathBuf;
 
 use anyhow::Context;
-use quakespec::output::{ModeShapesCsv, ModesCsv, WholeFile};
+use quakespec::output::{ModeShapesCsv, ModesCsv, SvgFile, WholeFile};
+use quakespec::plot::modes::mode_shapes_svg;
 use quakespec::structure::{Modes, matrices, shear_building};
 
 use super::Outcome;
@@ -52,6 +54,10 @@ pub fn run(args: ModalArgs) -> anyhow::Result<Outcome> {
     }
     .write(&shapes_path)
     .context("writing mode_shapes.csv")?;
+    let svg_path = args.out.join("mode_shapes.svg");
+    SvgFile(&mode_shapes_svg(&structure, &modes))
+        .write(&svg_path)
+        .context("writing mode_shapes.svg")?;
     let unit = structure.mass_unit;
     println!(
         "{}: {} degrees of freedom, total mass {:.6} {}",
@@ -73,7 +79,7 @@ pub fn run(args: ModalArgs) -> anyhow::Result<Outcome> {
     }
     println!(
         "written to {}",
-        super::path_list(&[modes_path, shapes_path])
+        super::path_list(&[modes_path, shapes_path, svg_path])
     );
     Ok(Outcome::AllGood)
 }

@@ -8,8 +8,10 @@
 //! - [`studies`]: the suite, scaled-suite and design-spectrum plots.
 //! - [`pairs::pair_plots`]: what `quakespec compute` draws per horizontal pair.
 //! - [`tripartite::tripartite_svg`]: four-way paper for arbitrary curves (design spectra).
+//! - [`modes::mode_shapes_svg`]: what `quakespec modal` draws.
 
 pub mod chart;
+pub mod modes;
 pub mod pairs;
 pub mod png;
 pub mod psa;
