@@ -220,6 +220,25 @@ impl<R: Real> Packed<R> {
     }
 }
 
+/// Per oscillator of `dynamic` (grid indices), its sub-step count under `mode` at step
+/// `dt_s` and the exact coefficients for that sub-step: what both planners (components and
+/// pairs) upload, built once per distinct dt.
+pub(super) fn substep_coefficients(
+    grid: &OscillatorGrid,
+    dynamic: &[usize],
+    dt_s: f64,
+    mode: PeakMode,
+) -> Vec<(u32, Coefficients)> {
+    dynamic
+        .iter()
+        .map(|&i| {
+            let o = grid.oscillator(i);
+            let ns = mode.substeps(o.period_s, dt_s);
+            (ns, coefficients::exact(o, dt_s / ns as f64))
+        })
+        .collect()
+}
+
 /// Splits a batch of records into GPU batches that respect `limits`, packing every record's
 /// excitation (record plus `tail_s` of zeros, [`excitation`]) into one samples array per
 /// batch. Rigid oscillators (T = 0) are left out: they need no integration (see
@@ -267,16 +286,9 @@ pub fn plan<R: Real>(
                 limits.max_binding_bytes
             )));
         }
-        let coeffs = by_dt.entry(record.dt_s.to_bits()).or_insert_with(|| {
-            dynamic
-                .iter()
-                .map(|&i| {
-                    let o = grid.oscillator(i);
-                    let ns = mode.substeps(o.period_s, record.dt_s);
-                    (ns, coefficients::exact(o, record.dt_s / ns as f64))
-                })
-                .collect()
-        });
+        let coeffs = by_dt
+            .entry(record.dt_s.to_bits())
+            .or_insert_with(|| substep_coefficients(grid, &dynamic, record.dt_s, mode));
         let mut next = 0; // next of `dynamic` to place
         while next < dynamic.len() {
             let samples_fit = (cur.samples.len() as u64 + n) * elem <= limits.max_binding_bytes

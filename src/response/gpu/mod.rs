@@ -482,27 +482,40 @@ impl GpuBackend {
             };
             self.queue
                 .write_buffer(&b.params, 0, bytemuck::bytes_of(&params));
-            let mut enc = self
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("chunk"),
-                });
-            if first {
-                // From rest, also when an uploaded batch is run again.
-                enc.clear_buffer(&b.states, 0, None);
-                first = false;
-            }
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("oscillators"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&self.pipeline);
-                pass.set_bind_group(0, &b.bind_group, &[]);
-                pass.dispatch_workgroups(x, y, 1);
-            }
-            self.queue.submit([enc.finish()]);
+            // From rest, also when an uploaded batch is run again.
+            let clear: &[&wgpu::Buffer] = if first { &[&b.states] } else { &[] };
+            self.submit_chunk("oscillators", &self.pipeline, &b.bind_group, clear, (x, y));
+            first = false;
         }
+    }
+
+    /// One chunk's submission, for either kernel: clear `clear` (the first chunk of a
+    /// batch), then one dispatch of `pipeline` over (x, y) workgroups. Staged writes land
+    /// before the next submission's commands, so each chunk sees its own parameters.
+    fn submit_chunk(
+        &self,
+        label: &str,
+        pipeline: &wgpu::ComputePipeline,
+        bind_group: &wgpu::BindGroup,
+        clear: &[&wgpu::Buffer],
+        (x, y): (u32, u32),
+    ) {
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(label) });
+        for buffer in clear {
+            enc.clear_buffer(buffer, 0, None);
+        }
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(label),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, bind_group, &[]);
+            pass.dispatch_workgroups(x, y, 1);
+        }
+        self.queue.submit([enc.finish()]);
     }
 
     fn wait(&self) -> Result<(), ResponseError> {
@@ -901,26 +914,9 @@ impl GpuBackend {
             };
             self.queue
                 .write_buffer(&b.params, 0, bytemuck::bytes_of(&params));
-            let mut enc = self
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("pair chunk"),
-                });
-            if first {
-                enc.clear_buffer(&b.states, 0, None);
-                enc.clear_buffer(&b.peaks, 0, None);
-                first = false;
-            }
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("pairs"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&self.pair_pipeline);
-                pass.set_bind_group(0, &b.bind_group, &[]);
-                pass.dispatch_workgroups(x, y, 1);
-            }
-            self.queue.submit([enc.finish()]);
+            let clear: &[&wgpu::Buffer] = if first { &[&b.states, &b.peaks] } else { &[] };
+            self.submit_chunk("pairs", &self.pair_pipeline, &b.bind_group, clear, (x, y));
+            first = false;
         }
     }
 

@@ -10,9 +10,9 @@ use std::collections::HashMap;
 
 use bytemuck::{Pod, Zeroable};
 
-use super::layout::{BatchLimits, MAX_OSC_STEPS_PER_DISPATCH, Real};
+use super::layout::{BatchLimits, MAX_OSC_STEPS_PER_DISPATCH, Real, substep_coefficients};
 use crate::grid::OscillatorGrid;
-use crate::response::coefficients::{self, Coefficients};
+use crate::response::coefficients::Coefficients;
 use crate::response::pairs::{Angles, PairInput};
 use crate::response::{PeakMode, ResponseError, tail_samples};
 
@@ -257,16 +257,9 @@ pub fn plan<R: PairReal>(
                 limits.max_binding_bytes
             )));
         }
-        let coeffs = by_dt.entry(pair.dt_s.to_bits()).or_insert_with(|| {
-            dynamic
-                .iter()
-                .map(|&i| {
-                    let osc = grid.oscillator(i);
-                    let ns = peaks.substeps(osc.period_s, pair.dt_s);
-                    (ns, coefficients::exact(osc, pair.dt_s / ns as f64))
-                })
-                .collect()
-        });
+        let coeffs = by_dt
+            .entry(pair.dt_s.to_bits())
+            .or_insert_with(|| substep_coefficients(grid, &dynamic, pair.dt_s, peaks));
         let mut next = 0; // next of `dynamic` to place
         while next < dynamic.len() {
             let samples_fit = (cur.samples.len() as u64 + words) * elem <= limits.max_binding_bytes
