@@ -9,6 +9,7 @@ mod merge;
 mod modal;
 mod plot;
 mod scale;
+mod structure_input;
 mod suite;
 
 use std::process::ExitCode;

@@ -8,37 +8,22 @@ use std::path::PathBuf;
 use anyhow::Context;
 use quakespec::output::{ModeShapesCsv, ModesCsv, SvgFile, WholeFile};
 use quakespec::plot::modes::mode_shapes_svg;
-use quakespec::structure::{Modes, matrices, shear_building};
+use quakespec::structure::Modes;
 
 use super::Outcome;
+use super::structure_input::StructureInput;
 
 #[derive(Debug, clap::Args)]
 pub struct ModalArgs {
-    /// Shear-building CSV, a row per storey from the base up:
-    /// storey,height_<m|ft|in>,mass_<kg|kip_s2/in> or weight_kip,stiffness_<N/m|kN/m|kip/in>.
-    #[arg(required_unless_present = "mass", conflicts_with = "mass")]
-    pub structure: Option<PathBuf>,
-    /// General mass matrix M, kg: a header of degree-of-freedom names, one row each.
-    #[arg(long, requires = "stiffness")]
-    pub mass: Option<PathBuf>,
-    /// General stiffness matrix K, N/m, laid out as --mass.
-    #[arg(long, requires = "mass")]
-    pub stiffness: Option<PathBuf>,
-    /// Influence vector r of the general matrices: header `r`, one row per degree of
-    /// freedom (default: all 1).
-    #[arg(long, requires = "mass")]
-    pub influence: Option<PathBuf>,
+    #[command(flatten)]
+    pub input: StructureInput,
     /// Output folder (created if missing).
     #[arg(long)]
     pub out: PathBuf,
 }
 
 pub fn run(args: ModalArgs) -> anyhow::Result<Outcome> {
-    let structure = match (&args.structure, &args.mass, &args.stiffness) {
-        (Some(path), _, _) => shear_building::read(path)?,
-        (None, Some(m), Some(k)) => matrices::read(m, k, args.influence.as_deref())?,
-        _ => unreachable!("clap requires STRUCTURE or --mass with --stiffness"),
-    };
+    let structure = args.input.read()?;
     let modes = Modes::solve(&structure)?;
     let modes_path = args.out.join("modes.csv");
     let shapes_path = args.out.join("mode_shapes.csv");

@@ -7,9 +7,11 @@
 //! mass). Everything inside is SI (kg, N/m, m); the input's mass unit is kept so outputs
 //! can be given back in it.
 
+pub mod damping;
 pub mod matrices;
 pub mod modes;
 pub mod shear_building;
+pub mod storey;
 
 use std::path::PathBuf;
 
@@ -18,7 +20,9 @@ use nalgebra::{DMatrix, DVector};
 use crate::output::OutputError;
 use crate::units::KIP_S2_PER_IN_KG;
 
+pub use damping::{DampingError, ModalDamping};
 pub use modes::{Mode, Modes};
+pub use storey::{ReportUnits, StaticResponse, StoreyResponse};
 
 /// The mass unit results are reported in: the input's (a `weight_kip` column reports in
 /// kip·s²/in, the mass unit of the kip-inch-second system).
