@@ -11,9 +11,8 @@ use std::io::Read;
 use std::path::Path;
 
 use super::OutputError;
-use super::atomic::AtomicFile;
 use super::csv_read::CsvTableReader;
-use super::rotd_csv::{PairIds, PairIndex, write_fields};
+use super::rotd_csv::{PairCsvWriter, PairFile, PairIds, PairIndex};
 pub use crate::spectra::rotd::PairSummary;
 use crate::units::{G_MPS2, LengthUnit};
 
@@ -35,59 +34,31 @@ pub fn columns(unit: LengthUnit) -> [String; 9] {
 
 const VALUES: usize = 6;
 
+/// pairs.csv as a [`PairFile`]: a row per damping.
+pub struct Pairs;
+
+impl PairFile for Pairs {
+    type Row = PairSummary;
+    type Values = [f64; VALUES];
+
+    fn header(unit: LengthUnit) -> Vec<String> {
+        columns(unit).into()
+    }
+
+    fn values(r: &PairSummary, unit: LengthUnit) -> [f64; VALUES] {
+        [
+            r.damping,
+            r.gmroti50_angle_deg,
+            r.pga_rotd50_mps2 / G_MPS2,
+            r.pga_rotd100_mps2 / G_MPS2,
+            unit.from_m(r.pgv_rotd50_mps),
+            unit.from_m(r.pgv_rotd100_mps),
+        ]
+    }
+}
+
 /// Streams `pairs.csv`; renamed into place on `finish`.
-pub struct PairsCsvWriter {
-    csv: csv::Writer<AtomicFile>,
-    unit: LengthUnit,
-    text: String,
-}
-
-impl PairsCsvWriter {
-    pub fn create(path: &Path, unit: LengthUnit) -> Result<Self, OutputError> {
-        Ok(PairsCsvWriter {
-            csv: super::create_csv(path, columns(unit))?,
-            unit,
-            text: String::new(),
-        })
-    }
-
-    pub fn unit(&self) -> LengthUnit {
-        self.unit
-    }
-
-    /// Append pair `pair`'s rows (one per damping), h1 and h2 its components' record ids.
-    pub fn write_pair(
-        &mut self,
-        pair: &str,
-        h1: &str,
-        h2: &str,
-        rows: &[PairSummary],
-    ) -> Result<(), OutputError> {
-        let u = self.unit;
-        for r in rows {
-            let values = [
-                r.damping,
-                r.gmroti50_angle_deg,
-                r.pga_rotd50_mps2 / G_MPS2,
-                r.pga_rotd100_mps2 / G_MPS2,
-                u.from_m(r.pgv_rotd50_mps),
-                u.from_m(r.pgv_rotd100_mps),
-            ];
-            write_fields(&mut self.csv, &mut self.text, &[pair, h1, h2], &values)?;
-        }
-        Ok(())
-    }
-
-    /// Append rows as another run wrote them (resume, merge), byte for byte.
-    pub fn write_raw(&mut self, rows: &[csv::ByteRecord]) -> Result<(), OutputError> {
-        super::write_raw(&mut self.csv, rows)
-    }
-
-    /// Flush, sync and rename into place.
-    pub fn finish(self) -> Result<(), OutputError> {
-        super::commit_csv(self.csv)
-    }
-}
+pub type PairsCsvWriter = PairCsvWriter<Pairs>;
 
 /// One row of a [`PairsTable`]: the pair (an index into [`PairsTable::pairs`]) and its
 /// values at one damping.

@@ -14,6 +14,7 @@
 use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::io::Read;
+use std::marker::PhantomData;
 use std::path::Path;
 
 use super::OutputError;
@@ -89,8 +90,8 @@ fn row_from(v: [f64; VALUES], unit: LengthUnit) -> RotdRow {
 }
 
 /// Append one row: `ids` as written, then `values` printed to round-trip (formatted into
-/// `text`, reused from row to row). Shared with `pairs.csv`.
-pub(crate) fn write_fields(
+/// `text`, reused from row to row).
+fn write_fields(
     csv: &mut csv::Writer<AtomicFile>,
     text: &mut String,
     ids: &[&str],
@@ -113,20 +114,34 @@ pub(crate) fn write_fields(
     Ok(())
 }
 
-/// Streams `rotd.csv` pair by pair; renamed into place on `finish` (until then the rows
-/// are in a temporary file beside it: a failed run leaves no half-written rotd.csv).
-pub struct RotdCsvWriter {
+/// What a file written a pair at a time holds in each row after the pair's three ids:
+/// rotd.csv's [`Rotd`] and pairs.csv's `Pairs` (its module).
+pub trait PairFile {
+    /// A row as the measures give it, in SI.
+    type Row;
+    /// The value fields of a row in the file's units, in column order.
+    type Values: AsRef<[f64]>;
+    /// The header, `unit` naming the length columns.
+    fn header(unit: LengthUnit) -> Vec<String>;
+    fn values(row: &Self::Row, unit: LengthUnit) -> Self::Values;
+}
+
+/// Streams a [`PairFile`] pair by pair; renamed into place on `finish` (until then the rows
+/// are in a temporary file beside it: a failed run leaves no half-written file).
+pub struct PairCsvWriter<K: PairFile> {
     csv: csv::Writer<AtomicFile>,
     unit: LengthUnit,
     text: String,
+    kind: PhantomData<K>,
 }
 
-impl RotdCsvWriter {
+impl<K: PairFile> PairCsvWriter<K> {
     pub fn create(path: &Path, unit: LengthUnit) -> Result<Self, OutputError> {
-        Ok(RotdCsvWriter {
-            csv: super::create_csv(path, columns(unit))?,
+        Ok(PairCsvWriter {
+            csv: super::create_csv(path, K::header(unit))?,
             unit,
             text: String::new(),
+            kind: PhantomData,
         })
     }
 
@@ -134,18 +149,23 @@ impl RotdCsvWriter {
         self.unit
     }
 
-    /// Append pair `pair`'s rows (in the order given: the measures' grid order), h1 and h2
-    /// its components' record ids.
+    /// Append pair `pair`'s rows (in the order given: the measures' order), h1 and h2 its
+    /// components' record ids.
     pub fn write_pair(
         &mut self,
         pair: &str,
         h1: &str,
         h2: &str,
-        rows: &[RotdRow],
+        rows: &[K::Row],
     ) -> Result<(), OutputError> {
         for r in rows {
-            let values = values_in(r, self.unit);
-            write_fields(&mut self.csv, &mut self.text, &[pair, h1, h2], &values)?;
+            let values = K::values(r, self.unit);
+            write_fields(
+                &mut self.csv,
+                &mut self.text,
+                &[pair, h1, h2],
+                values.as_ref(),
+            )?;
         }
         Ok(())
     }
@@ -160,6 +180,25 @@ impl RotdCsvWriter {
         super::commit_csv(self.csv)
     }
 }
+
+/// rotd.csv as a [`PairFile`]: a row per (damping, period).
+pub struct Rotd;
+
+impl PairFile for Rotd {
+    type Row = RotdRow;
+    type Values = [f64; VALUES];
+
+    fn header(unit: LengthUnit) -> Vec<String> {
+        columns(unit).into()
+    }
+
+    fn values(row: &RotdRow, unit: LengthUnit) -> [f64; VALUES] {
+        values_in(row, unit)
+    }
+}
+
+/// Streams `rotd.csv` pair by pair (a run may hold 10,000 pairs).
+pub type RotdCsvWriter = PairCsvWriter<Rotd>;
 
 /// One row of a [`RotdTable`]: the pair (an index into [`RotdTable::pairs`]) and its
 /// values at one damping and period.
