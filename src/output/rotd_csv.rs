@@ -362,7 +362,7 @@ pub fn read_spectra_or_rotd(path: &Path) -> Result<SpectraInput, OutputError> {
 
 /// The header's first column name, trimmed: after a BOM and blank lines, up to the first
 /// comma or line end. `None` if `head` holds no such text.
-fn first_column(head: &[u8]) -> Option<&str> {
+pub(crate) fn first_column(head: &[u8]) -> Option<&str> {
     let head = head.strip_prefix("\u{feff}".as_bytes()).unwrap_or(head);
     let start = head.iter().position(|b| !matches!(b, b'\r' | b'\n'))?;
     let rest = &head[start..];

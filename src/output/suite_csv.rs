@@ -1,7 +1,12 @@
 //! `suite.csv` (and `scaled_suite.csv`): tidy, one row per damping, period and measure;
-//! empty fields where a statistic is undefined (see `stats`).
+//! empty fields where a statistic is undefined (see `stats`). Read back by [`read_from`]
+//! for `rsa`, which takes one statistic of the suite's PSA as its spectrum.
 
-use super::{Num, WholeFile, render_rows};
+use std::io::Read;
+use std::path::Path;
+
+use super::csv_read::CsvTableReader;
+use super::{Num, OutputError, WholeFile, render_rows};
 use crate::stats::SuiteStats;
 
 /// The `suite.csv` columns.
@@ -51,6 +56,59 @@ impl WholeFile for SuiteCsv<'_> {
         });
         render_rows(buf, &SUITE_COLUMNS, rows)
     }
+}
+
+/// The statistics of `suite.csv` that are values of the measure itself (not `count`, not
+/// `sigma_ln`), in column order: what a spectrum can be taken from.
+pub const SUITE_VALUE_STATISTICS: [&str; 7] =
+    ["mean", "geomean", "min", "p16", "p50", "p84", "max"];
+
+/// One row of a `suite.csv` read back, in the file's units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SuiteFileRow {
+    pub damping: f64,
+    pub period_s: f64,
+    /// The column summarized: `psa_g`, `sd_m`, `rotd50_psa_g`, ...
+    pub measure: String,
+    /// [`SUITE_VALUE_STATISTICS`] in order; `None` where the field is empty (a geometric
+    /// mean of values that are not all > 0).
+    pub values: [Option<f64>; 7],
+}
+
+impl SuiteFileRow {
+    /// The value of statistic `name` (one of [`SUITE_VALUE_STATISTICS`]): `None` if no
+    /// such statistic, `Some(None)` if the field is empty.
+    pub fn statistic(&self, name: &str) -> Option<Option<f64>> {
+        let k = SUITE_VALUE_STATISTICS.iter().position(|&s| s == name)?;
+        Some(self.values[k])
+    }
+}
+
+/// Read a `suite.csv` from `reader`; `name` stands for the file in messages.
+pub fn read_from(name: &Path, reader: impl Read) -> Result<Vec<SuiteFileRow>, OutputError> {
+    let mut r = CsvTableReader::from_reader(name, reader, "a suite.csv header")?;
+    r.expect_header(&SUITE_COLUMNS, " (is this a quakespec suite.csv?)")?;
+    let mut rows = Vec::new();
+    while let Some(row) = r.next_row()? {
+        row.expect_columns()?;
+        let mut values = [None; 7];
+        for (slot, name) in values.iter_mut().zip(SUITE_VALUE_STATISTICS) {
+            let k = SUITE_COLUMNS
+                .iter()
+                .position(|&c| c == name)
+                .expect("every value statistic is a column");
+            if !row.field(k).trim().is_empty() {
+                *slot = Some(row.number(k)?);
+            }
+        }
+        rows.push(SuiteFileRow {
+            damping: row.number(0)?,
+            period_s: row.number(1)?,
+            measure: row.field(2).trim().to_string(),
+            values,
+        });
+    }
+    Ok(rows)
 }
 
 #[cfg(test)]
@@ -113,5 +171,18 @@ mod tests {
             .map(|l| l.split(',').nth(2).unwrap())
             .collect();
         assert_eq!(measures, ["rotd100_sd_cm", "rotd100_psa_g"]);
+
+        // Read back: the values as written, the empty fields as None.
+        let back = read_from(Path::new("suite.csv"), text.as_bytes()).unwrap();
+        assert_eq!(back.len(), 2);
+        assert_eq!(back[0].measure, "rotd100_sd_cm");
+        assert_eq!(back[0].statistic("geomean"), Some(None));
+        assert_eq!(back[1].statistic("geomean"), Some(Some(0.25)));
+        assert_eq!(back[1].statistic("p84"), Some(Some(0.9)));
+        assert_eq!(back[1].statistic("sigma_ln"), None);
+        assert_eq!((back[1].damping, back[1].period_s), (0.05, 1.5));
+        let bad = text.replace("0.25", "x");
+        let e = read_from(Path::new("suite.csv"), bad.as_bytes()).unwrap_err();
+        assert!(e.to_string().contains("suite.csv:3: geomean 'x'"), "{e}");
     }
 }

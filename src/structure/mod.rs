@@ -4,13 +4,16 @@
 //! column names), converted to SI on reading, or general matrices ([`matrices`]); [`modes`] solves the generalized symmetric
 //! eigenproblem K φ = ω² M φ with nalgebra and derives what response-spectrum and
 //! response-history analyses need per mode (period, participation factor, effective modal
-//! mass). Everything inside is SI (kg, N/m, m); the input's mass unit is kept so outputs
+//! mass); [`rsa`] runs a modal response-spectrum analysis on a [`spectrum`] read from any
+//! of the spectrum files quakespec writes. Everything inside is SI (kg, N/m, m); the input's mass unit is kept so outputs
 //! can be given back in it.
 
 pub mod damping;
 pub mod matrices;
 pub mod modes;
+pub mod rsa;
 pub mod shear_building;
+pub mod spectrum;
 pub mod storey;
 
 use std::path::PathBuf;
@@ -22,6 +25,8 @@ use crate::units::KIP_S2_PER_IN_KG;
 
 pub use damping::{DampingError, ModalDamping};
 pub use modes::{Mode, Modes};
+pub use rsa::{Combination, ModeSelection, Rsa, RsaError};
+pub use spectrum::{ResponseSpectrum, SpectrumChoice, SpectrumError};
 pub use storey::{ReportUnits, StaticResponse, StoreyResponse};
 
 /// The mass unit results are reported in: the input's (a `weight_kip` column reports in
