@@ -8,6 +8,7 @@ mod input;
 mod merge;
 mod modal;
 mod plot;
+mod rsa;
 mod scale;
 mod structure_input;
 mod suite;
@@ -45,6 +46,9 @@ pub enum Command {
     Scale(scale::ScaleArgs),
     /// Natural modes of a structure: periods, participation, effective masses, shapes.
     Modal(modal::ModalArgs),
+    /// Modal response-spectrum analysis of a structure: per mode and combined (SRSS, CQC,
+    /// ABS) floor displacements, drifts, forces, storey shears, overturning moments.
+    Rsa(rsa::RsaArgs),
 }
 
 /// How a command ended when it did not fail outright.
@@ -89,5 +93,6 @@ pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
         Command::Design(a) => design::run(a),
         Command::Scale(a) => scale::run(a),
         Command::Modal(a) => modal::run(a),
+        Command::Rsa(a) => rsa::run(a),
     }
 }

@@ -607,23 +607,49 @@ impl Chart {
 
     /// The whole chart as a standalone SVG document.
     pub fn render_svg(&self) -> String {
+        self.render_svg_in(None)
+    }
+
+    /// The SVG document, or (`panel`: its index and left edge, px) an `<svg>` element
+    /// placed inside another one, its clip path named apart from the other panels'.
+    fn render_svg_in(&self, panel: Option<(usize, f64)>) -> String {
         let mut s = String::with_capacity(64 * 1024);
         let (w, h) = (self.width_px, self.height_px);
         let p = self.plot;
         let f = self.font_px;
-        let _ = writeln!(s, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+        let clip = match panel {
+            None => "qs-plot-area".to_string(),
+            Some((k, _)) => format!("qs-plot-area-{k}"),
+        };
+        match panel {
+            None => {
+                let _ = writeln!(s, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+                let _ = writeln!(
+                    s,
+                    r#"<svg xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" viewBox="0 0 {} {}" font-family="{FONT_FAMILY}, Verdana, Arial, Helvetica, sans-serif" font-size="{}">"#,
+                    n(w),
+                    n(h),
+                    n(w),
+                    n(h),
+                    n(f)
+                );
+            }
+            Some((_, x)) => {
+                let _ = writeln!(
+                    s,
+                    r#"<svg x="{}" y="0" width="{}" height="{}" viewBox="0 0 {} {}" font-size="{}">"#,
+                    n(x),
+                    n(w),
+                    n(h),
+                    n(w),
+                    n(h),
+                    n(f)
+                );
+            }
+        }
         let _ = writeln!(
             s,
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" viewBox="0 0 {} {}" font-family="{FONT_FAMILY}, Verdana, Arial, Helvetica, sans-serif" font-size="{}">"#,
-            n(w),
-            n(h),
-            n(w),
-            n(h),
-            n(f)
-        );
-        let _ = writeln!(
-            s,
-            r#"<defs><clipPath id="qs-plot-area"><rect x="{}" y="{}" width="{}" height="{}"/></clipPath></defs>"#,
+            r#"<defs><clipPath id="{clip}"><rect x="{}" y="{}" width="{}" height="{}"/></clipPath></defs>"#,
             n(p.x_px),
             n(p.y_px),
             n(p.width_px),
@@ -637,7 +663,7 @@ impl Chart {
         );
 
         // Gridlines first, minor under major, all clipped.
-        s.push_str("<g clip-path=\"url(#qs-plot-area)\" fill=\"none\">\n");
+        let _ = writeln!(s, r#"<g clip-path="url(#{clip})" fill="none">"#);
         let x_ticks = self.x.ticks();
         let y_ticks = self.y.ticks();
         for major in [false, true] {
@@ -892,6 +918,38 @@ impl Chart {
             );
         }
         self.render_legend(&mut s);
+        s.push_str("</svg>\n");
+        s
+    }
+
+    /// Charts side by side, left to right, in one SVG: the panels of one figure, each
+    /// with its own axes, title and legend (their clip paths named apart), the figure as
+    /// tall as the tallest.
+    pub fn render_svg_row(charts: &[Chart]) -> String {
+        let w: f64 = charts.iter().map(|c| c.width_px).sum();
+        let h = charts.iter().map(|c| c.height_px).fold(0.0, f64::max);
+        let mut s = String::with_capacity(64 * 1024 * charts.len().max(1));
+        let _ = writeln!(s, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+        let _ = writeln!(
+            s,
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" viewBox="0 0 {} {}" font-family="{FONT_FAMILY}, Verdana, Arial, Helvetica, sans-serif" font-size="{}">"#,
+            n(w),
+            n(h),
+            n(w),
+            n(h),
+            n(DEFAULT_FONT_PX)
+        );
+        let _ = writeln!(
+            s,
+            r#"<rect x="0" y="0" width="{}" height="{}" fill="white"/>"#,
+            n(w),
+            n(h)
+        );
+        let mut x = 0.0;
+        for (k, c) in charts.iter().enumerate() {
+            s.push_str(&c.render_svg_in(Some((k, x))));
+            x += c.width_px;
+        }
         s.push_str("</svg>\n");
         s
     }
@@ -1189,5 +1247,50 @@ mod tests {
         let svg = c.render_svg();
         assert!(svg.contains("a &amp; b"));
         assert_eq!(svg.matches("<polyline").count(), 2);
+    }
+
+    #[test]
+    fn a_row_of_panels_is_one_document_with_a_clip_path_each() {
+        let mut a = chart();
+        a.push_polyline(
+            Some("x".into()),
+            vec![(0.1, 0.1), (1.0, 1.0)],
+            Style::solid(palette(0), 2.0),
+        );
+        let mut b = Chart::new(
+            300.0,
+            500.0,
+            Axis::linear("u", 0.0, 1.0),
+            Axis::linear("z", 0.0, 1.0),
+        );
+        b.push_polyline(
+            None,
+            vec![(0.0, 0.0), (1.0, 1.0)],
+            Style::solid(palette(1), 2.0),
+        );
+        let svg = Chart::render_svg_row(&[a, b]);
+        assert!(
+            svg.contains(r#"width="1000" height="600""#),
+            "the row's size"
+        );
+        assert!(
+            svg.contains(r#"<svg x="700" y="0" width="300""#),
+            "the second panel at x = 700"
+        );
+        for k in 0..2 {
+            assert_eq!(
+                svg.matches(&format!(r#"id="qs-plot-area-{k}""#)).count(),
+                1,
+                "panel {k}"
+            );
+            assert!(
+                svg.contains(&format!("url(#qs-plot-area-{k})")),
+                "panel {k}"
+            );
+        }
+        assert_eq!(svg.matches("<?xml").count(), 1);
+        assert_eq!(svg.matches("<polyline").count(), 2);
+        let tree = super::super::png::parse_svg(&svg).unwrap();
+        assert_eq!(tree.size().width(), 1000.0);
     }
 }

@@ -9,12 +9,14 @@
 //! - [`pairs::pair_plots`]: what `quakespec compute` draws per horizontal pair.
 //! - [`tripartite::tripartite_svg`]: four-way paper for arbitrary curves (design spectra).
 //! - [`modes::mode_shapes_svg`]: what `quakespec modal` draws.
+//! - [`rsa::rsa_profile_svg`]: what `quakespec rsa` draws.
 
 pub mod chart;
 pub mod modes;
 pub mod pairs;
 pub mod png;
 pub mod psa;
+pub mod rsa;
 pub mod studies;
 pub mod tripartite;
 
