@@ -7,6 +7,7 @@
 //! mass). Everything inside is SI (kg, N/m, m); the input's mass unit is kept so outputs
 //! can be given back in it.
 
+pub mod asce7;
 pub mod damping;
 pub mod matrices;
 pub mod modes;
