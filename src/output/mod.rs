@@ -8,6 +8,7 @@
 //!   [`WholeFile`] (`write(path)`): [`spectra_csv::RecordCsv`], [`tripartite_csv::TripartiteCsv`],
 //!   [`suite_csv::SuiteCsv`], [`scale_factors_csv::ScaleFactorsCsv`],
 //!   [`target_csv::TargetCsv`], [`modes_csv::ModesCsv`], [`modes_csv::ModeShapesCsv`],
+//!   [`code_csv::CodeCsv`],
 //!   [`run_json::RunJson`], [`image::SvgFile`], [`image::PngFile`].
 //!
 //! Either way the file is written to a temporary file in the destination folder and
@@ -17,6 +18,7 @@
 //! the `csv` crate; [`csv_read`] is the reading skeleton every reader shares.
 
 pub mod atomic;
+pub mod code_csv;
 pub mod csv_read;
 pub mod image;
 pub mod layout;
@@ -36,6 +38,7 @@ pub mod tripartite_csv;
 
 use std::path::{Path, PathBuf};
 
+pub use code_csv::CodeCsv;
 pub use image::{PngFile, RecordPlotFiles, SvgFile};
 pub use layout::{PairFile, RecordFile, RunLayout, record_stem};
 pub use modes_csv::{ModeShapesCsv, ModesCsv};
