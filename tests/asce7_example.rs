@@ -14,7 +14,8 @@ use quakespec::structure::shear_building;
 const HEADING: &str = "## ASCE 7 equivalent lateral force: a hand-worked example";
 /// Standard gravity in in/s² (9.80665 m/s² / 0.0254 m), for the frame's floor masses.
 const G_INPS2: f64 = 9.80665 / 0.0254;
-const KIP_N: f64 = 4448.221_615_260_5;
+/// One kip, N: 1000 lb (0.45359237 kg) under standard gravity.
+const KIP_N: f64 = 453.592_37 * 9.806_65;
 
 /// The example's two tables as README.md prints them: the step rows (key → value cell)
 /// and the floor rows (one map of column header → cell per floor).

@@ -830,8 +830,8 @@ mod tests {
             12f64.powf(1.05),
         ];
         let sum: f64 = wh.iter().sum();
-        for j in 0..3 {
-            close(e.cvx[j], wh[j] / sum, 1e-14, &format!("Cvx {j}"));
+        for (j, w) in wh.iter().enumerate() {
+            close(e.cvx[j], w / sum, 1e-14, &format!("Cvx {j}"));
         }
         // K δxe = F, and the storey drifts are Vx / kx in a shear building.
         let k_delta = &s.stiffness_npm * DVector::from_column_slice(e.elastic_displacement_m());
@@ -845,8 +845,8 @@ mod tests {
         }
         let kx = [3e8, 2e8, 1e8];
         let mut below = 0.0;
-        for j in 0..3 {
-            let de = e.storey_shear_n()[j] / kx[j];
+        for (j, kj) in kx.iter().enumerate() {
+            let de = e.storey_shear_n()[j] / kj;
             close(
                 e.drift_m[j],
                 5.5 * de,
