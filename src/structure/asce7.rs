@@ -558,6 +558,23 @@ pub struct ModalElastic {
     pub drift_m: Vec<f64>,
 }
 
+impl ModalElastic {
+    /// The quantities of a combined elastic response (each quantity combined by itself,
+    /// as a response-spectrum analysis gives them in a [`StaticResponse`]); `None` for a
+    /// structure without storeys.
+    pub fn from_combined(r: &StaticResponse) -> Option<ModalElastic> {
+        let st = r.storeys.as_ref()?;
+        Some(ModalElastic {
+            base_shear_n: r.base_shear_n,
+            floor_force_n: r.force_n.clone(),
+            storey_shear_n: st.shear_n.clone(),
+            overturning_moment_nm: st.overturning_moment_nm.clone(),
+            displacement_m: r.displacement_m.clone(),
+            drift_m: st.drift_m.clone(),
+        })
+    }
+}
+
 /// The modal procedure's design quantities (§12.9.1), SI, and the factors that made them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModalDesign {
@@ -951,6 +968,24 @@ mod tests {
             "Vt with Ie = 1.5",
         );
         close(d.force_scale, 8.0 / 6.0, 1e-14, "V/Vt with Ie = 1.5");
+    }
+
+    #[test]
+    fn modal_quantities_come_from_a_combined_static_response() {
+        let s = three();
+        let r = StaticResponse::of_displacements(&s, &DVector::from_vec(vec![0.01, 0.03, 0.04]));
+        let m = ModalElastic::from_combined(&r).unwrap();
+        let st = r.storeys.as_ref().unwrap();
+        assert_eq!(m.base_shear_n, r.base_shear_n);
+        assert_eq!(m.floor_force_n, r.force_n);
+        assert_eq!(m.storey_shear_n, st.shear_n);
+        assert_eq!(m.overturning_moment_nm, st.overturning_moment_nm);
+        assert_eq!(m.displacement_m, r.displacement_m);
+        assert_eq!(m.drift_m, st.drift_m);
+        let mut g = s.clone();
+        g.storey_heights_m = None;
+        let r = StaticResponse::of_displacements(&g, &DVector::from_vec(vec![0.01, 0.03, 0.04]));
+        assert!(ModalElastic::from_combined(&r).is_none());
     }
 
     #[test]
