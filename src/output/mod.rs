@@ -9,6 +9,7 @@
 //!   [`suite_csv::SuiteCsv`], [`scale_factors_csv::ScaleFactorsCsv`],
 //!   [`target_csv::TargetCsv`], [`modes_csv::ModesCsv`], [`modes_csv::ModeShapesCsv`],
 //!   [`rsa_csv::RsaModesCsv`], [`rsa_csv::RsaCsv`],
+//!   [`code_csv::CodeCsv`],
 //!   [`run_json::RunJson`], [`image::SvgFile`], [`image::PngFile`].
 //!
 //! Either way the file is written to a temporary file in the destination folder and
@@ -18,6 +19,7 @@
 //! the `csv` crate; [`csv_read`] is the reading skeleton every reader shares.
 
 pub mod atomic;
+pub mod code_csv;
 pub mod csv_read;
 pub mod image;
 pub mod layout;
@@ -38,6 +40,7 @@ pub mod tripartite_csv;
 
 use std::path::{Path, PathBuf};
 
+pub use code_csv::CodeCsv;
 pub use image::{PngFile, RecordPlotFiles, SvgFile};
 pub use layout::{PairFile, RecordFile, RunLayout, record_stem};
 pub use modes_csv::{ModeShapesCsv, ModesCsv};

@@ -12,7 +12,7 @@ use std::path::Path;
 
 use super::OutputError;
 use super::csv_read::CsvTableReader;
-use super::rotd_csv::{PairCsvWriter, PairFile, PairIds, PairIndex};
+use super::rotd_csv::{PairCsvWriter, PairCsvKind, PairIds, PairIndex};
 pub use crate::spectra::rotd::PairSummary;
 use crate::units::{G_MPS2, LengthUnit};
 
@@ -34,10 +34,10 @@ pub fn columns(unit: LengthUnit) -> [String; 9] {
 
 const VALUES: usize = 6;
 
-/// pairs.csv as a [`PairFile`]: a row per damping.
+/// pairs.csv as a [`PairCsvKind`]: a row per damping.
 pub struct Pairs;
 
-impl PairFile for Pairs {
+impl PairCsvKind for Pairs {
     type Row = PairSummary;
     type Values = [f64; VALUES];
 

@@ -116,7 +116,7 @@ fn write_fields(
 
 /// What a file written a pair at a time holds in each row after the pair's three ids:
 /// rotd.csv's [`Rotd`] and pairs.csv's `Pairs` (its module).
-pub trait PairFile {
+pub trait PairCsvKind {
     /// A row as the measures give it, in SI.
     type Row;
     /// The value fields of a row in the file's units, in column order.
@@ -126,16 +126,16 @@ pub trait PairFile {
     fn values(row: &Self::Row, unit: LengthUnit) -> Self::Values;
 }
 
-/// Streams a [`PairFile`] pair by pair; renamed into place on `finish` (until then the rows
+/// Streams a [`PairCsvKind`] pair by pair; renamed into place on `finish` (until then the rows
 /// are in a temporary file beside it: a failed run leaves no half-written file).
-pub struct PairCsvWriter<K: PairFile> {
+pub struct PairCsvWriter<K: PairCsvKind> {
     csv: csv::Writer<AtomicFile>,
     unit: LengthUnit,
     text: String,
     kind: PhantomData<K>,
 }
 
-impl<K: PairFile> PairCsvWriter<K> {
+impl<K: PairCsvKind> PairCsvWriter<K> {
     pub fn create(path: &Path, unit: LengthUnit) -> Result<Self, OutputError> {
         Ok(PairCsvWriter {
             csv: super::create_csv(path, K::header(unit))?,
@@ -181,10 +181,10 @@ impl<K: PairFile> PairCsvWriter<K> {
     }
 }
 
-/// rotd.csv as a [`PairFile`]: a row per (damping, period).
+/// rotd.csv as a [`PairCsvKind`]: a row per (damping, period).
 pub struct Rotd;
 
-impl PairFile for Rotd {
+impl PairCsvKind for Rotd {
     type Row = RotdRow;
     type Values = [f64; VALUES];
 
