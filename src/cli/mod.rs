@@ -9,6 +9,7 @@ mod merge;
 mod modal;
 mod plot;
 mod rsa;
+mod rsa_code;
 mod scale;
 mod structure_input;
 mod suite;

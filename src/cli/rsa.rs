@@ -18,6 +18,7 @@ use quakespec::structure::{
 };
 
 use super::Outcome;
+use super::rsa_code::{self, Code, CodeArgs};
 use super::structure_input::{DampingArgs, StructureInput};
 
 #[derive(Debug, clap::Args)]
@@ -29,8 +30,10 @@ pub struct RsaArgs {
     /// The spectrum, told apart by its header: a design spectrum (period_s,psa_g, as
     /// `quakespec design` writes; used at its own 5 % damping), a spectra.csv, a rotd.csv
     /// or a suite.csv (curves taken at each mode's own damping, which the file must have).
-    #[arg(long)]
-    pub spectrum: PathBuf,
+    /// Optional with `--code asce7`, which then uses the §11.4.6 spectrum of its SDS, SD1
+    /// and TL.
+    #[arg(long, required_unless_present = "code")]
+    pub spectrum: Option<PathBuf>,
     /// Which spectrum of the file: the record id (spectra.csv; optional when it holds
     /// one), the pair id (rotd.csv), or the statistic (suite.csv: mean, geomean, min, p16,
     /// p50, p84, max).
@@ -46,6 +49,8 @@ pub struct RsaArgs {
     /// mass, the exception of ASCE/SEI 7-16 §12.9.1.1) or all.
     #[arg(long, default_value = "all")]
     pub modes: ModeSelection,
+    #[command(flatten)]
+    pub code: CodeArgs,
     /// Output folder (created if missing).
     #[arg(long)]
     pub out: PathBuf,
@@ -88,7 +93,11 @@ pub fn analyse(args: &RsaArgs) -> anyhow::Result<Analysis> {
         record: args.record.clone(),
         measure: args.measure.clone(),
     };
-    let spectrum = ResponseSpectrum::read(&args.spectrum, &choice)?;
+    let spectrum = match (&args.spectrum, args.code.code) {
+        (Some(path), _) => ResponseSpectrum::read(path, &choice)?,
+        (None, Some(Code::Asce7)) => rsa_code::code_spectrum(&args.code.params()?, &modes)?,
+        (None, None) => unreachable!("clap requires --spectrum or --code"),
+    };
     let rsa = rsa::analyse(&structure, &modes, &ratios, &spectrum, args.modes)?;
     Ok(Analysis {
         structure,
@@ -130,10 +139,25 @@ pub fn write(
 }
 
 pub fn run(args: RsaArgs) -> anyhow::Result<Outcome> {
+    // The code's parameters are checked before any work.
+    let params = args.code.code.map(|_| args.code.params()).transpose()?;
     let a = analyse(&args)?;
     let combinations = &args.combine.0;
-    let written = write(&a, combinations, &args.out)?;
+    let code = match &params {
+        Some(p) => {
+            let c = rsa_code::vt_combination(combinations);
+            Some(rsa_code::run(&a.structure, &a.modes, p, a.rsa.combined(c), c)?)
+        }
+        None => None,
+    };
+    let mut written = write(&a, combinations, &args.out)?;
+    if let Some(c) = &code {
+        written.push(rsa_code::write(&a.structure, c, &args.out)?);
+    }
     summarize(&a, combinations);
+    if let Some(c) = &code {
+        rsa_code::summarize(&a.structure, c);
+    }
     println!("written to {}", super::path_list(&written));
     Ok(Outcome::AllGood)
 }
