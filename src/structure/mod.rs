@@ -8,8 +8,10 @@
 //! can be given back in it.
 
 pub mod damping;
+pub mod direct;
 pub mod matrices;
 pub mod modes;
+pub mod rha;
 pub mod shear_building;
 pub mod storey;
 
