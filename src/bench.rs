@@ -5,6 +5,8 @@
 
 use std::time::{Duration, Instant};
 
+use rayon::prelude::*;
+
 use crate::grid::{NGA_WEST2_PERIODS_S, OscillatorGrid};
 use crate::record::{Format, Record, RecordMeta};
 use crate::response::gpu::{AdapterSummary, GpuBackend, Precision};
@@ -469,4 +471,110 @@ pub fn bench_gpu_with(
         end_to_end_s: end_to_end.seconds,
         dispatch_s: dispatch.as_secs_f64(),
     })
+}
+
+/// The `quakespec bench --rha` workload: a 20-storey shear building (every mode kept) under
+/// 1,000 broadband records of 8,000 samples at 0.01 s ([`broadband_record`], a seed each),
+/// one batch of 20,000 modal oscillators plus the superposition.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RhaWorkload {
+    pub storeys: usize,
+    pub records: usize,
+    pub samples: usize,
+    pub dt_s: f64,
+}
+
+impl Default for RhaWorkload {
+    fn default() -> Self {
+        RhaWorkload {
+            storeys: 20,
+            records: 1000,
+            samples: 8000,
+            dt_s: 0.01,
+        }
+    }
+}
+
+impl RhaWorkload {
+    /// A lightly tapered shear building: 3.5 m storeys (4.5 m at the base), floor masses
+    /// 6e5 kg tapering linearly to 80 % at the roof, storey stiffnesses 1.2e9 N/m tapering
+    /// to 50 %; T1 ≈ 2.2 s for 20 storeys.
+    pub fn structure(&self) -> crate::structure::Structure {
+        let n = self.storeys;
+        let taper = |j: usize, top: f64| {
+            if n == 1 {
+                1.0
+            } else {
+                1.0 - (1.0 - top) * j as f64 / (n - 1) as f64
+            }
+        };
+        let masses: Vec<f64> = (0..n).map(|j| 6.0e5 * taper(j, 0.8)).collect();
+        let stiffnesses: Vec<f64> = (0..n).map(|j| 1.2e9 * taper(j, 0.5)).collect();
+        let heights = (0..n).map(|j| if j == 0 { 4.5 } else { 3.5 }).collect();
+        crate::structure::shear_building::shear_building(
+            format!("bench {n}-storey shear building"),
+            (1..=n).map(|j| j.to_string()).collect(),
+            heights,
+            &masses,
+            &stiffnesses,
+            crate::structure::MassUnit::Kg,
+        )
+    }
+
+    pub fn records(&self) -> Vec<Record> {
+        (0..self.records)
+            .into_par_iter()
+            .map(|i| broadband_record(&format!("rha{i:04}"), self.samples, self.dt_s, i as u64 + 1))
+            .collect()
+    }
+}
+
+/// What `quakespec bench --rha` measures, seconds (the best of the repeats for each).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RhaFigures {
+    /// Modes, damping ratios and the superposition map (once per structure).
+    pub model_s: f64,
+    /// The analysis end to end: the model, then the histories and their superposition.
+    pub end_to_end_s: f64,
+    pub integration_s: f64,
+    pub superposition_s: f64,
+    /// Modal oscillators integrated (records × modes) and their steps.
+    pub oscillators: usize,
+    pub oscillator_steps: u64,
+}
+
+/// Time the response-history analysis of `structure` under `records` on `backend`, with
+/// 5 % damping in every mode, end to end and its parts; the best of `repeats`.
+pub fn time_rha(
+    structure: &crate::structure::Structure,
+    records: &[Record],
+    backend: &dyn crate::structure::rha::HistoryBackend,
+    repeats: usize,
+) -> Result<RhaFigures, crate::structure::rha::RhaError> {
+    use crate::structure::rha::{self, RhaModel};
+    use crate::structure::{ModalDamping, Modes};
+    let mut best: Option<RhaFigures> = None;
+    for _ in 0..repeats.max(1) {
+        let started = Instant::now();
+        let modes = Modes::solve(structure)?;
+        let model = RhaModel::new(structure, &modes, &ModalDamping::Uniform(0.05))?;
+        let model_s = started.elapsed().as_secs_f64();
+        let (peaks, t) = rha::analyse(&model, records, backend, rha::DEFAULT_BATCH)?;
+        std::hint::black_box(peaks);
+        let f = RhaFigures {
+            model_s,
+            end_to_end_s: started.elapsed().as_secs_f64(),
+            integration_s: t.integration_s,
+            superposition_s: t.superposition_s,
+            oscillators: records.len() * model.oscillators.len(),
+            oscillator_steps: records
+                .iter()
+                .map(|r| (r.npts() as u64 - 1) * model.oscillators.len() as u64)
+                .sum(),
+        };
+        if best.is_none_or(|b| f.end_to_end_s < b.end_to_end_s) {
+            best = Some(f);
+        }
+    }
+    Ok(best.expect("at least one run"))
 }

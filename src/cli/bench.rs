@@ -19,9 +19,9 @@ pub struct BenchArgs {
     /// Backends to measure, comma list: reference, cpu, gpu.
     #[arg(long, default_value = "reference,cpu")]
     pub backend: String,
-    /// Records in the workload.
-    #[arg(long, default_value_t = 100)]
-    pub records: usize,
+    /// Records in the workload (default 100; 1000 with --rha).
+    #[arg(long)]
+    pub records: Option<usize>,
     /// Samples per record.
     #[arg(long, default_value_t = 8000)]
     pub samples: usize,
@@ -48,6 +48,14 @@ pub struct BenchArgs {
     /// records, where the angle update is rarer than in stationary noise); "none" skips them.
     #[arg(long, default_value = "data/records")]
     pub pair_records: std::path::PathBuf,
+    /// Measure response-history analysis instead: a 20-storey shear building (all 20
+    /// modes, 5 % damping) under --records broadband records (default 1000) of --samples
+    /// samples, end to end and its parts (integration, superposition), on the CPU.
+    #[arg(long, conflicts_with = "pairs")]
+    pub rha: bool,
+    /// Storeys of the --rha building.
+    #[arg(long, default_value_t = 20, requires = "rha")]
+    pub storeys: usize,
 }
 
 /// The peak readings of --peaks, or `default` where it is not given.
@@ -63,14 +71,17 @@ fn modes(args: &BenchArgs, default: &str) -> anyhow::Result<Vec<PeakMode>> {
 
 pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
     anyhow::ensure!(
-        args.records >= 1 && args.samples >= 2,
+        args.records.is_none_or(|r| r >= 1) && args.samples >= 2,
         "--records must be >= 1 and --samples >= 2"
     );
+    if args.rha {
+        return run_rha(&args);
+    }
     if args.pairs {
         return run_pairs(&args);
     }
     let w = Workload {
-        records: args.records,
+        records: args.records.unwrap_or(100),
         samples: args.samples,
         ..Workload::default()
     };
@@ -150,10 +161,42 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
     Ok(Outcome::AllGood)
 }
 
+/// `quakespec bench --rha`: the response-history workload on the CPU.
+fn run_rha(args: &BenchArgs) -> anyhow::Result<Outcome> {
+    anyhow::ensure!(args.storeys >= 1, "--storeys must be >= 1");
+    let w = bench::RhaWorkload {
+        storeys: args.storeys,
+        records: args.records.unwrap_or(1000),
+        samples: args.samples,
+        ..bench::RhaWorkload::default()
+    };
+    let structure = w.structure();
+    let t1 = quakespec::structure::Modes::solve(&structure)?.modes[0].period_s;
+    let records = w.records();
+    let backend = quakespec::structure::rha::CpuHistories;
+    println!(
+        "rha workload: {} ({} modes, T1 = {t1:.3} s, 5 % damping), {} records x {} samples at {} s",
+        structure.name, w.storeys, w.records, w.samples, w.dt_s
+    );
+    let f = bench::time_rha(&structure, &records, &backend, args.repeats)?;
+    println!(
+        "end to end {:.3} s: model {:.4} s, integration {:.3} s ({} oscillators, {:.3e} oscillator-steps/s), superposition and peaks {:.3} s  ({}, best of {})",
+        f.end_to_end_s,
+        f.model_s,
+        f.integration_s,
+        f.oscillators,
+        f.oscillator_steps as f64 / f.integration_s.max(1e-9),
+        f.superposition_s,
+        quakespec::structure::rha::HistoryBackend::describe(&backend),
+        args.repeats.max(1)
+    );
+    Ok(Outcome::AllGood)
+}
+
 /// `quakespec bench --pairs`: the synthetic pair workload, then the bundled real pairs.
 fn run_pairs(args: &BenchArgs) -> anyhow::Result<Outcome> {
     let w = bench::PairWorkload {
-        pairs: args.records,
+        pairs: args.records.unwrap_or(100),
         samples: args.samples,
         ..bench::PairWorkload::default()
     };

@@ -8,6 +8,7 @@ mod input;
 mod merge;
 mod modal;
 mod plot;
+mod rha;
 mod scale;
 mod structure_input;
 mod suite;
@@ -45,6 +46,8 @@ pub enum Command {
     Scale(scale::ScaleArgs),
     /// Natural modes of a structure: periods, participation, effective masses, shapes.
     Modal(modal::ModalArgs),
+    /// Response-history analysis of a structure under records, by modal superposition.
+    Rha(rha::RhaArgs),
 }
 
 /// How a command ended when it did not fail outright.
@@ -89,5 +92,6 @@ pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
         Command::Design(a) => design::run(a),
         Command::Scale(a) => scale::run(a),
         Command::Modal(a) => modal::run(a),
+        Command::Rha(a) => rha::run(a),
     }
 }

@@ -45,7 +45,6 @@ pub struct DampingArgs {
 }
 
 impl DampingArgs {
-    #[expect(dead_code, reason = "rsa and rha, on their branches, call it")]
     pub fn damping(&self) -> anyhow::Result<ModalDamping> {
         Ok(match &self.rayleigh {
             Some(spec) => ModalDamping::parse_rayleigh(spec)?,

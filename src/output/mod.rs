@@ -8,6 +8,7 @@
 //!   [`WholeFile`] (`write(path)`): [`spectra_csv::RecordCsv`], [`tripartite_csv::TripartiteCsv`],
 //!   [`suite_csv::SuiteCsv`], [`scale_factors_csv::ScaleFactorsCsv`],
 //!   [`target_csv::TargetCsv`], [`modes_csv::ModesCsv`], [`modes_csv::ModeShapesCsv`],
+//!   [`rha_csv::RhaCsv`], [`rha_csv::RhaRecordsCsv`], [`rha_csv::RhaSuiteCsv`],
 //!   [`run_json::RunJson`], [`image::SvgFile`], [`image::PngFile`].
 //!
 //! Either way the file is written to a temporary file in the destination folder and
@@ -26,6 +27,7 @@ pub mod pair_scale_factors_csv;
 pub mod pairs_csv;
 pub mod problems_csv;
 pub mod records_csv;
+pub mod rha_csv;
 pub mod rotd_csv;
 pub mod run_json;
 pub mod scale_factors_csv;
@@ -41,6 +43,7 @@ pub use layout::{PairFile, RecordFile, RunLayout, record_stem};
 pub use modes_csv::{ModeShapesCsv, ModesCsv};
 pub use problems_csv::{ProblemStatus, ProblemsCsvWriter};
 pub use records_csv::RecordsCsvWriter;
+pub use rha_csv::{RhaCsv, RhaRecordsCsv, RhaSuiteCsv};
 pub use run_json::RunJson;
 pub use scale_factors_csv::ScaleFactorsCsv;
 pub use spectra_csv::{RecordCsv, SpectraCsvWriter, SpectrumRows};

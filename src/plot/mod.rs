@@ -9,12 +9,14 @@
 //! - [`pairs::pair_plots`]: what `quakespec compute` draws per horizontal pair.
 //! - [`tripartite::tripartite_svg`]: four-way paper for arbitrary curves (design spectra).
 //! - [`modes::mode_shapes_svg`]: what `quakespec modal` draws.
+//! - [`rha::rha_suite_svg`]: what `quakespec rha --suite` draws.
 
 pub mod chart;
 pub mod modes;
 pub mod pairs;
 pub mod png;
 pub mod psa;
+pub mod rha;
 pub mod studies;
 pub mod tripartite;
 

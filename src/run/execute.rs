@@ -527,7 +527,7 @@ pub fn execute(
 
 /// A source's name in the id plan: a plain file's path, an archive member's path inside
 /// the archive, a `.gz` of one file's own file name.
-fn member_name(input: &Path, source: &Path, is_archive: bool) -> String {
+pub(crate) fn member_name(input: &Path, source: &Path, is_archive: bool) -> String {
     let (i, s) = (input.to_string_lossy(), source.to_string_lossy());
     if s == i {
         if is_archive {

@@ -3,6 +3,7 @@
 //! the output folder ([`manifest`]) so `--resume` and `merge` can check they continue the
 //! same run, and stopping cleanly on a signal ([`interrupt`]).
 
+pub mod collect;
 pub mod execute;
 pub mod ids;
 pub mod interrupt;

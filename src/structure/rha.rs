@@ -33,7 +33,7 @@ use std::time::Instant;
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 
-use super::{DampingError, ModalDamping, Modes, StaticResponse, Structure};
+use super::{DampingError, ModalDamping, Modes, StaticResponse, Structure, StructureError};
 use crate::grid::Oscillator;
 use crate::record::Record;
 use crate::response::coefficients;
@@ -50,6 +50,8 @@ pub const DEFAULT_BATCH: usize = 64;
 /// A response-history analysis could not run.
 #[derive(Debug, thiserror::Error)]
 pub enum RhaError {
+    #[error(transparent)]
+    Structure(#[from] StructureError),
     #[error(transparent)]
     Damping(#[from] DampingError),
     /// A history backend failed for a whole batch (a GPU lost, say).

@@ -1,0 +1,182 @@
+//! `quakespec rha STRUCTURE RECORD... --out DIR`: response-history analysis by modal
+//! superposition of a structure under each record ([`quakespec::structure::rha`]), written
+//! as `rha.csv` (a row per record and storey) and `rha_records.csv` (a row per record);
+//! with `--suite`, `rha_suite.csv` and `rha_suite.svg` too. Records are read as `compute`
+//! reads them (files, folders, archives); one that cannot be read is reported and skipped,
+//! and the exit code is then 1.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use quakespec::output::{RhaCsv, RhaRecordsCsv, RhaSuiteCsv, SvgFile, WholeFile};
+use quakespec::plot::rha::rha_suite_svg;
+use quakespec::record::{Format, ReadOptions};
+use quakespec::run::collect::read_records;
+use quakespec::structure::rha::{self, CpuHistories, HistoryBackend, RhaModel, RhaSuite};
+use quakespec::structure::{Modes, ReportUnits};
+use quakespec::units::AccelUnit;
+
+use super::Outcome;
+use super::structure_input::{DampingArgs, StructureInput};
+
+#[derive(Debug, clap::Args)]
+pub struct RhaArgs {
+    /// The shear-building CSV, then the records (files, folders walked recursively,
+    /// archives). With --mass and --stiffness every path is a record.
+    #[arg(required = true, value_name = "STRUCTURE RECORD")]
+    pub paths: Vec<PathBuf>,
+    /// General mass matrix M, kg (then STRUCTURE is left out).
+    #[arg(long, requires = "stiffness")]
+    pub mass: Option<PathBuf>,
+    /// General stiffness matrix K, N/m, laid out as --mass.
+    #[arg(long, requires = "mass")]
+    pub stiffness: Option<PathBuf>,
+    /// Influence vector r of the general matrices (default: all 1).
+    #[arg(long, requires = "mass")]
+    pub influence: Option<PathBuf>,
+    #[command(flatten)]
+    pub damping: DampingArgs,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Also write the suite's statistics over the records (rha_suite.csv) and its profile
+    /// plot (rha_suite.svg).
+    #[arg(long)]
+    pub suite: bool,
+    /// Skip format sniffing: peer-at2, cosmos-v2, csmip-v2, smc, knet, text2, text1.
+    #[arg(long)]
+    pub format: Option<Format>,
+    /// Time step (s) of single-column text files.
+    #[arg(long, allow_negative_numbers = true)]
+    pub dt: Option<f64>,
+    /// Units of text files whose header does not state them: g, gal (cm/s2), m/s2, ...
+    #[arg(long)]
+    pub units: Option<AccelUnit>,
+}
+
+pub fn run(args: RhaArgs) -> anyhow::Result<Outcome> {
+    let (structure_path, record_paths) = if args.mass.is_some() {
+        (None, &args.paths[..])
+    } else {
+        anyhow::ensure!(
+            args.paths.len() >= 2,
+            "give the structure CSV, then at least one record (file, folder or archive)"
+        );
+        (Some(args.paths[0].clone()), &args.paths[1..])
+    };
+    let input = StructureInput {
+        structure: structure_path,
+        mass: args.mass.clone(),
+        stiffness: args.stiffness.clone(),
+        influence: args.influence.clone(),
+    };
+    let structure = input.read()?;
+    let modes = Modes::solve(&structure)?;
+    let damping = args.damping.damping()?;
+    let model = RhaModel::new(&structure, &modes, &damping)?;
+    if let Some(dt) = args.dt {
+        anyhow::ensure!(
+            dt > 0.0 && dt.is_finite(),
+            "--dt {dt}: the time step must be a positive number of seconds"
+        );
+    }
+    let read = ReadOptions {
+        format: args.format,
+        dt_s: args.dt,
+        units: args.units,
+    };
+    let collected = read_records(record_paths, std::slice::from_ref(&args.out), &read);
+    for n in &collected.notes {
+        eprintln!("note: {n}");
+    }
+    for (_, message) in &collected.failures {
+        eprintln!("error: {message} (skipped)");
+    }
+    for (source, reason) in &collected.not_records {
+        eprintln!("not a record: {source}: {reason}");
+    }
+    let records = collected.records;
+    if records.is_empty() {
+        eprintln!("error: no records in the inputs given");
+        return Ok(Outcome::NothingComputed);
+    }
+    let backend = CpuHistories;
+    let (peaks, timings) = rha::analyse(&model, &records, &backend, rha::DEFAULT_BATCH)?;
+    let mut written = vec![args.out.join("rha.csv"), args.out.join("rha_records.csv")];
+    RhaCsv {
+        structure: &structure,
+        records: &records,
+        peaks: &peaks,
+    }
+    .write(&written[0])
+    .context("writing rha.csv")?;
+    RhaRecordsCsv {
+        structure: &structure,
+        records: &records,
+        peaks: &peaks,
+    }
+    .write(&written[1])
+    .context("writing rha_records.csv")?;
+    if args.suite {
+        let suite = RhaSuite::of(&peaks).expect("at least one record");
+        let path = args.out.join("rha_suite.csv");
+        RhaSuiteCsv {
+            structure: &structure,
+            suite: &suite,
+        }
+        .write(&path)
+        .context("writing rha_suite.csv")?;
+        written.push(path);
+        // The hook for the RSA of the suite's spectrum: no overlays yet.
+        match rha_suite_svg(&structure, &peaks, &suite, &[]) {
+            Some(svg) => {
+                let path = args.out.join("rha_suite.svg");
+                SvgFile(&svg)
+                    .write(&path)
+                    .context("writing rha_suite.svg")?;
+                written.push(path);
+            }
+            None => eprintln!(
+                "note: rha_suite.svg is not drawn for general matrices (no floor elevations)"
+            ),
+        }
+    }
+    let u = ReportUnits::of(structure.mass_unit);
+    println!(
+        "{}: {} modes (T1 = {:.4} s), {} records",
+        structure.name,
+        modes.modes.len(),
+        modes.modes[0].period_s,
+        records.len()
+    );
+    println!(
+        "record  peak_base_shear_{}  peak_roof_displacement_{}",
+        u.force, u.length
+    );
+    for (r, p) in records.iter().zip(&peaks).take(20) {
+        println!(
+            "{}  {:.6e}  {:.6e}",
+            r.id,
+            p.base_shear_n / u.force_n,
+            p.roof_displacement_m() / u.length_m
+        );
+    }
+    if records.len() > 20 {
+        println!("... rha_records.csv lists all {}", records.len());
+    }
+    eprintln!(
+        "{} records x {} modes in {:.3} s (integration {:.3} s, superposition {:.3} s); peaks read at the record's samples; backend {}",
+        records.len(),
+        modes.modes.len(),
+        timings.integration_s + timings.superposition_s,
+        timings.integration_s,
+        timings.superposition_s,
+        backend.describe()
+    );
+    println!("written to {}", super::path_list(&written));
+    Ok(if collected.failures.is_empty() {
+        Outcome::AllGood
+    } else {
+        Outcome::SomeFailed
+    })
+}
