@@ -106,6 +106,9 @@ fn profile_points(
     }
 }
 
+/// A polyline to push: its legend label, points and style.
+type Line = (Option<String>, Vec<(f64, f64)>, Style);
+
 /// One panel: every record in grey, the suite's statistics, the overlays.
 pub fn profile_chart(
     structure: &Structure,
@@ -120,7 +123,7 @@ pub fn profile_chart(
     let stats = q.of_suite(suite)?;
     let pick =
         |f: &dyn Fn(&Summary) -> Option<f64>| -> Option<Vec<f64>> { stats.iter().map(f).collect() };
-    let mut lines: Vec<(Option<String>, Vec<(f64, f64)>, Style)> = Vec::new();
+    let mut lines: Vec<Line> = Vec::new();
     for p in peaks {
         if let Some(v) = q.of_peaks(p) {
             lines.push((
