@@ -305,29 +305,31 @@ pub fn modal_histories(accel_mps2: &[f64], dt_s: f64, oscillators: &[Oscillator]
         .iter()
         .map(|&o| coefficients::exact(o, dt_s))
         .collect();
-    let col = |f: &dyn Fn(&coefficients::Coefficients) -> f64| -> Vec<f64> {
-        coeffs.iter().map(f).collect()
-    };
-    let a11 = col(&|c| c.a()[0][0]);
-    let a12 = col(&|c| c.a()[0][1]);
-    let a21 = col(&|c| c.a()[1][0]);
-    let a22 = col(&|c| c.a()[1][1]);
-    let (b0u, b0v) = (col(&|c| c.b0[0]), col(&|c| c.b0[1]));
-    let (b1u, b1v) = (col(&|c| c.b1[0]), col(&|c| c.b1[1]));
+    // Per mode [a11, a12, a21, a22, b0u, b0v, b1u, b1v]: one slice walked by iterators, no
+    // bounds checks in the inner loop.
+    let c: Vec<[f64; 8]> = coeffs
+        .iter()
+        .map(|c| {
+            let a = c.a();
+            [
+                a[0][0], a[0][1], a[1][0], a[1][1], c.b0[0], c.b0[1], c.b1[0], c.b1[1],
+            ]
+        })
+        .collect();
     let mut d = DMatrix::<f64>::zeros(m, n);
     if m == 0 {
         return d;
     }
-    let (mut u, mut v) = (vec![0.0_f64; m], vec![0.0_f64; m]);
+    let mut x = vec![[0.0_f64; 2]; m];
     let data = d.as_mut_slice();
-    for (k, out) in data.chunks_exact_mut(m).skip(1).enumerate() {
-        let (ak, ak1) = (accel_mps2[k], accel_mps2[k + 1]);
-        for i in 0..m {
-            let un = a11[i] * u[i] + a12[i] * v[i] + b0u[i] * ak + b1u[i] * ak1;
-            let vn = a21[i] * u[i] + a22[i] * v[i] + b0v[i] * ak + b1v[i] * ak1;
-            u[i] = un;
-            v[i] = vn;
-            out[i] = un;
+    for (w, out) in accel_mps2.windows(2).zip(data.chunks_exact_mut(m).skip(1)) {
+        let (ak, ak1) = (w[0], w[1]);
+        for ((c, x), o) in c.iter().zip(x.iter_mut()).zip(out.iter_mut()) {
+            let (u, v) = (x[0], x[1]);
+            let un = c[0] * u + c[1] * v + c[4] * ak + c[6] * ak1;
+            let vn = c[2] * u + c[3] * v + c[5] * ak + c[7] * ak1;
+            *x = [un, vn];
+            *o = un;
         }
     }
     d
