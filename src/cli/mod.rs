@@ -8,6 +8,7 @@ mod input;
 mod merge;
 mod modal;
 mod plot;
+mod rha;
 mod rsa;
 mod rsa_code;
 mod scale;
@@ -50,6 +51,8 @@ pub enum Command {
     /// Modal response-spectrum analysis of a structure: per mode and combined (SRSS, CQC,
     /// ABS) floor displacements, drifts, forces, storey shears, overturning moments.
     Rsa(rsa::RsaArgs),
+    /// Response-history analysis of a structure under records, by modal superposition.
+    Rha(rha::RhaArgs),
 }
 
 /// How a command ended when it did not fail outright.
@@ -95,5 +98,6 @@ pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
         Command::Scale(a) => scale::run(a),
         Command::Modal(a) => modal::run(a),
         Command::Rsa(a) => rsa::run(a),
+        Command::Rha(a) => rha::run(a),
     }
 }

@@ -146,7 +146,13 @@ pub fn run(args: RsaArgs) -> anyhow::Result<Outcome> {
     let code = match &params {
         Some(p) => {
             let c = rsa_code::vt_combination(combinations);
-            Some(rsa_code::run(&a.structure, &a.modes, p, a.rsa.combined(c), c)?)
+            Some(rsa_code::run(
+                &a.structure,
+                &a.modes,
+                p,
+                a.rsa.combined(c),
+                c,
+            )?)
         }
         None => None,
     };

@@ -76,7 +76,11 @@ impl CodeArgs {
             s1_g: need(self.s1, "--s1", "S1 in g, e.g. 0.6")?,
             tl_s: need(self.tl, "--tl", "TL in s, e.g. 8")?,
             r: need(self.r, "--r", "R, e.g. 8 for a special steel moment frame")?,
-            cd: need(self.cd, "--cd", "Cd, e.g. 5.5 for a special steel moment frame")?,
+            cd: need(
+                self.cd,
+                "--cd",
+                "Cd, e.g. 5.5 for a special steel moment frame",
+            )?,
             ie: self.ie,
             ct,
             x,
@@ -128,10 +132,11 @@ pub fn run(
             t1_s: modes.modes[0].period_s,
         },
     )?;
-    let elastic = ModalElastic::from_combined(combined)
-        .ok_or_else(|| asce7::Asce7Error::NotShearBuilding {
+    let elastic = ModalElastic::from_combined(combined).ok_or_else(|| {
+        asce7::Asce7Error::NotShearBuilding {
             name: structure.name.clone(),
-        })?;
+        }
+    })?;
     let modal = asce7::scale_modal(structure, &elf, &elastic)?;
     Ok(CodeResult {
         elf,

@@ -12,7 +12,7 @@ use std::path::Path;
 
 use super::OutputError;
 use super::csv_read::CsvTableReader;
-use super::rotd_csv::{PairCsvWriter, PairCsvKind, PairIds, PairIndex};
+use super::rotd_csv::{PairCsvKind, PairCsvWriter, PairIds, PairIndex};
 pub use crate::spectra::rotd::PairSummary;
 use crate::units::{G_MPS2, LengthUnit};
 

@@ -10,12 +10,14 @@
 //! - [`tripartite::tripartite_svg`]: four-way paper for arbitrary curves (design spectra).
 //! - [`modes::mode_shapes_svg`]: what `quakespec modal` draws.
 //! - [`rsa::rsa_profile_svg`]: what `quakespec rsa` draws.
+//! - [`rha::rha_suite_svg`]: what `quakespec rha --suite` draws.
 
 pub mod chart;
 pub mod modes;
 pub mod pairs;
 pub mod png;
 pub mod psa;
+pub mod rha;
 pub mod rsa;
 pub mod studies;
 pub mod tripartite;

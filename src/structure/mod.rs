@@ -10,8 +10,10 @@
 
 pub mod asce7;
 pub mod damping;
+pub mod direct;
 pub mod matrices;
 pub mod modes;
+pub mod rha;
 pub mod rsa;
 pub mod shear_building;
 pub mod spectrum;
