@@ -470,3 +470,36 @@ pub fn bench_gpu_with(
         dispatch_s: dispatch.as_secs_f64(),
     })
 }
+
+/// The inelastic bench's oscillators: 10 periods log-spaced 0.1–5 s at 5 % damping (the
+/// strength search, not the grid, is what multiplies the work: ~100 strengths each).
+pub fn inelastic_grid() -> OscillatorGrid {
+    let periods = (0..10).map(|i| 0.1 * 50f64.powf(i as f64 / 9.0)).collect();
+    OscillatorGrid::new(periods, vec![0.05]).expect("valid inelastic bench grid")
+}
+
+/// Time the inelastic spectra of `records` (best of `repeats`), in system-steps (one
+/// strength of one oscillator advanced one record step, counted by the search itself).
+pub fn time_inelastic(
+    label: &str,
+    records: &[Record],
+    grid: &OscillatorGrid,
+    opts: &crate::inelastic::SpectrumOptions,
+    parallelism: crate::inelastic::cpu::Parallelism,
+    repeats: usize,
+) -> Result<Figure, crate::inelastic::InelasticError> {
+    let mut best = Duration::MAX;
+    let mut steps = 0;
+    for _ in 0..repeats.max(1) {
+        let t = Instant::now();
+        let out = crate::inelastic::cpu::compute(records, grid, opts, parallelism)?;
+        best = best.min(t.elapsed());
+        steps = out.iter().map(|r| r.system_steps()).sum();
+        std::hint::black_box(out);
+    }
+    Ok(Figure {
+        label: label.to_string(),
+        oscillator_steps: steps,
+        seconds: best.as_secs_f64(),
+    })
+}

@@ -10,6 +10,7 @@
 pub mod bench;
 pub mod design;
 pub mod grid;
+pub mod inelastic;
 pub mod output;
 pub mod pairs;
 pub mod plot;

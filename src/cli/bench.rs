@@ -48,6 +48,15 @@ pub struct BenchArgs {
     /// records, where the angle update is rarer than in stationary noise); "none" skips them.
     #[arg(long, default_value = "data/records")]
     pub pair_records: std::path::PathBuf,
+    /// Measure inelastic spectra instead (constant ductility 1, 1.5, 2, 4, 6, 8 by the
+    /// exact-branch integrator, EPP unless --hysteresis), in system-steps/s (one strength
+    /// of one oscillator advanced one record step) on --records records (default here 8)
+    /// × 10 periods 0.1–5 s at 5 %: the reference (serial) and cpu (rayon) side by side.
+    #[arg(long)]
+    pub inelastic: bool,
+    /// Hysteresis for --inelastic: epp or bilinear:ALPHA.
+    #[arg(long, default_value = "epp")]
+    pub hysteresis: String,
 }
 
 /// The peak readings of --peaks, or `default` where it is not given.
@@ -68,6 +77,9 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
     );
     if args.pairs {
         return run_pairs(&args);
+    }
+    if args.inelastic {
+        return run_inelastic(&args);
     }
     let w = Workload {
         records: args.records,
@@ -278,4 +290,63 @@ fn time_pairs(
         );
     }
     Ok(())
+}
+
+/// `quakespec bench --inelastic`: the reference (one thread) and the rayon CPU backend on
+/// the same records and oscillators; both count the system-steps their searches ran.
+fn run_inelastic(args: &BenchArgs) -> anyhow::Result<Outcome> {
+    use quakespec::inelastic::cpu::Parallelism;
+    use quakespec::inelastic::{Hysteresis, Scan, SpectrumOptions};
+    let hysteresis: Hysteresis = args.hysteresis.parse()?;
+    // --records defaults to 100 for the elastic bench; the search runs ~100 strengths an
+    // oscillator, so the inelastic bench takes 8 unless told otherwise.
+    let n = if args.records == 100 { 8 } else { args.records };
+    let records: Vec<_> = (0..n)
+        .map(|i| bench::broadband_record(&format!("bench{i}"), args.samples, 0.01, i as u64))
+        .collect();
+    let grid = bench::inelastic_grid();
+    let opts = SpectrumOptions {
+        hysteresis,
+        method: quakespec::response::Method::Exact,
+        substeps: None,
+        scan: Scan::default(),
+        ductilities: vec![1.0, 1.5, 2.0, 4.0, 6.0, 8.0],
+        strength_reductions: vec![],
+    };
+    println!(
+        "inelastic workload: {n} records x {} samples x {} periods x 5 % damping, {hysteresis}, targets 1,1.5,2,4,6,8",
+        args.samples,
+        grid.periods_s.len()
+    );
+    let mut figures = Vec::new();
+    for name in args.backend.split(',').map(str::trim) {
+        let (par, desc) = match name {
+            "reference" => (Parallelism::Serial, "reference (f64, serial, one thread)"),
+            "cpu" => (Parallelism::Rayon, "cpu (f64, rayon)"),
+            "gpu" => {
+                println!("gpu: no inelastic kernel yet, skipped");
+                continue;
+            }
+            other => anyhow::bail!("--backend '{other}': measure reference or cpu"),
+        };
+        let f = bench::time_inelastic(name, &records, &grid, &opts, par, args.repeats)?;
+        println!(
+            "{:<10} {:>10.3e} system-steps/s  ({} steps in {:.4} s)  {desc}",
+            f.label,
+            f.steps_per_s(),
+            f.oscillator_steps,
+            f.seconds
+        );
+        figures.push(f);
+    }
+    let of = |l: &str| {
+        figures
+            .iter()
+            .find(|f| f.label == l)
+            .map(|f| f.steps_per_s())
+    };
+    if let (Some(r), Some(c)) = (of("reference"), of("cpu")) {
+        println!("cpu / reference: {:.1}x", c / r);
+    }
+    Ok(Outcome::AllGood)
 }

@@ -4,6 +4,7 @@
 mod bench;
 mod compute;
 mod design;
+mod inelastic;
 mod input;
 mod merge;
 mod modal;
@@ -44,6 +45,9 @@ pub enum Command {
     Scale(scale::ScaleArgs),
     /// Natural modes of a structure: periods, participation, effective masses, shapes.
     Modal(modal::ModalArgs),
+    /// Inelastic spectra: constant-ductility and constant-strength spectra of yielding
+    /// (EPP or bilinear) oscillators, written as inelastic.csv.
+    Inelastic(inelastic::InelasticArgs),
 }
 
 /// How a command ended when it did not fail outright.
@@ -88,5 +92,6 @@ pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
         Command::Design(a) => design::run(a),
         Command::Scale(a) => scale::run(a),
         Command::Modal(a) => modal::run(a),
+        Command::Inelastic(a) => inelastic::run(a),
     }
 }

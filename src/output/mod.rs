@@ -8,7 +8,8 @@
 //!   [`WholeFile`] (`write(path)`): [`spectra_csv::RecordCsv`], [`tripartite_csv::TripartiteCsv`],
 //!   [`suite_csv::SuiteCsv`], [`scale_factors_csv::ScaleFactorsCsv`],
 //!   [`target_csv::TargetCsv`], [`modes_csv::ModesCsv`], [`modes_csv::ModeShapesCsv`],
-//!   [`run_json::RunJson`], [`image::SvgFile`], [`image::PngFile`].
+//!   [`inelastic_csv::InelasticCsv`], [`run_json::RunJson`], [`image::SvgFile`],
+//!   [`image::PngFile`].
 //!
 //! Either way the file is written to a temporary file in the destination folder and
 //! renamed into place ([`atomic`]), so a crash or a failed record never leaves a
@@ -19,6 +20,7 @@
 pub mod atomic;
 pub mod csv_read;
 pub mod image;
+pub mod inelastic_csv;
 pub mod layout;
 pub mod modes_csv;
 pub mod pair_plot_files;
@@ -37,6 +39,7 @@ pub mod tripartite_csv;
 use std::path::{Path, PathBuf};
 
 pub use image::{PngFile, RecordPlotFiles, SvgFile};
+pub use inelastic_csv::InelasticCsv;
 pub use layout::{PairFile, RecordFile, RunLayout, record_stem};
 pub use modes_csv::{ModeShapesCsv, ModesCsv};
 pub use problems_csv::{ProblemStatus, ProblemsCsvWriter};

@@ -1,0 +1,326 @@
+//! Constant-ductility and constant-strength spectra of one oscillator under one record
+//! (Chopra, Dynamics of Structures, 5th ed., §7.5; the iteration on strength of Mahin &
+//! Lin 1983, "Construction of inelastic response spectra for single-degree-of-freedom
+//! systems", UCB/EERC-83/17).
+//!
+//! Normalization: f0 = k·u0, u0 the elastic system's peak |u| read as the integrator reads
+//! the inelastic one (continuous time on the exact path, `--peaks exact`; at the sub-steps
+//! on the Newmark path), and f̄y = fy/f0. At f̄y = 1 the system reaches u_y exactly once
+//! and μ = 1; above it, it never yields.
+//!
+//! Constant ductility (the strength search): μ(f̄y) = u_max/u_y on the scan grid
+//! f̄y_i = floor^(i/(n−1)), i = 0 … n−1 ([`Scan`]: by default 61 points log-spaced from 1
+//! down to 0.01, a ratio of 0.926 between neighbours), shared by every target. For a
+//! target μt the crossings are the neighbours with μ on either side of μt; the one with the
+//! largest strength is refined by bisection on log f̄y, keeping μ ≥ μt at the weaker end
+//! and μ < μt at the stronger, until μ is within [`DUCTILITY_TOL`] of μt (or the bracket
+//! is below 1e-12 relative: μ(f̄y) can jump, and the strength nearest the jump from above
+//! is then reported with the μ it achieves). More than one crossing in the scan sets
+//! `multiple_solutions`. A point is `ill_conditioned` when a local maximum of μ on the
+//! scan above the solution's bracket comes within [`NEAR_MISS`] of μt: there a small error
+//! in μ (another integrator, rounding) could make it a crossing and move the largest-
+//! strength solution far.
+//!
+//! Constant strength: fy = f0/R, and μ and u_max are reported; R ≤ 1 never yields and
+//! gives μ = R.
+
+use super::InelasticError;
+use super::newmark::NewmarkOscillator;
+use super::oscillator::{ExactOscillator, Hysteresis, Response, System};
+use crate::response::Method;
+
+/// |μ/μt − 1| at which the strength search stops (0.1 %).
+pub const DUCTILITY_TOL: f64 = 1e-3;
+
+/// A local maximum of μ within this fraction below μt, above the solution, flags the
+/// point as ill-conditioned.
+pub const NEAR_MISS: f64 = 0.02;
+
+/// Bisection rounds allowed (the bracket ratio 0.926 reaches 1e-12 in 37).
+const MAX_BISECTIONS: u32 = 60;
+
+/// The coarse scan of normalized strengths.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scan {
+    /// Points, 1 = f̄y = 1 first.
+    pub points: usize,
+    /// The weakest f̄y scanned (R = 1/floor).
+    pub floor: f64,
+}
+
+impl Default for Scan {
+    fn default() -> Self {
+        Scan {
+            points: 61,
+            floor: 0.01,
+        }
+    }
+}
+
+impl Scan {
+    /// The scanned f̄y, strongest first.
+    pub fn strengths(&self) -> Vec<f64> {
+        let n = self.points.max(2);
+        (0..n)
+            .map(|i| {
+                if i == 0 {
+                    1.0
+                } else {
+                    self.floor.powf(i as f64 / (n - 1) as f64)
+                }
+            })
+            .collect()
+    }
+}
+
+/// What a spectrum point is computed with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpectrumOptions {
+    pub hysteresis: Hysteresis,
+    /// [`Method::Exact`] (the exact-branch integrator) or [`Method::NewmarkAverage`].
+    pub method: Method,
+    /// Newmark sub-steps per record step (None: the auto rule).
+    pub substeps: Option<u32>,
+    pub scan: Scan,
+    /// Target ductilities (≥ 1), constant-ductility rows.
+    pub ductilities: Vec<f64>,
+    /// Strength reduction factors R > 0, constant-strength rows.
+    pub strength_reductions: Vec<f64>,
+}
+
+impl SpectrumOptions {
+    /// The options checked: targets ≥ 1, R > 0, a method with an inelastic integrator.
+    pub fn validate(&self) -> Result<(), InelasticError> {
+        for &m in &self.ductilities {
+            if !(m >= 1.0 && m.is_finite()) {
+                return Err(InelasticError::Ductility(m));
+            }
+        }
+        for &r in &self.strength_reductions {
+            if !(r > 0.0 && r.is_finite()) {
+                return Err(InelasticError::StrengthReduction(r));
+            }
+        }
+        match self.method {
+            Method::Exact | Method::NewmarkAverage => Ok(()),
+            m => Err(InelasticError::Method(m.name().to_string())),
+        }
+    }
+}
+
+/// A constant-ductility point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DuctilityPoint {
+    pub target_ductility: f64,
+    /// f̄y = fy/f0; NaN where μt is not reached above the scan's floor.
+    pub fy_norm: f64,
+    /// fy/m, m/s².
+    pub fy_mps2: f64,
+    pub uy_m: f64,
+    pub um_m: f64,
+    /// μ achieved at fy_norm.
+    pub ductility: f64,
+    pub multiple_solutions: bool,
+    pub ill_conditioned: bool,
+}
+
+/// A constant-strength point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrengthPoint {
+    pub strength_reduction: f64,
+    pub fy_norm: f64,
+    pub fy_mps2: f64,
+    pub uy_m: f64,
+    pub um_m: f64,
+    pub ductility: f64,
+}
+
+/// Both spectra of one oscillator under one record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OscillatorSpectra {
+    pub period_s: f64,
+    pub damping: f64,
+    /// The elastic peak displacement u0, m, and f0 = k·u0 per unit mass, m/s².
+    pub u0_m: f64,
+    pub f0_mps2: f64,
+    pub ductility: Vec<DuctilityPoint>,
+    pub strength: Vec<StrengthPoint>,
+    /// System-steps run: record steps × strengths simulated.
+    pub system_steps: u64,
+}
+
+/// One run of a yielding oscillator, by the method asked for.
+fn simulate(sys: System, dt_s: f64, accel_mps2: &[f64], opts: &SpectrumOptions) -> Response {
+    match opts.method {
+        Method::NewmarkAverage => NewmarkOscillator::new(sys, dt_s, opts.substeps).run(accel_mps2),
+        _ => ExactOscillator::new(sys, dt_s).run(accel_mps2),
+    }
+}
+
+/// The elastic peak |u| as the method reads it (module docs).
+pub fn elastic_peak_m(
+    period_s: f64,
+    damping: f64,
+    dt_s: f64,
+    accel_mps2: &[f64],
+    opts: &SpectrumOptions,
+) -> f64 {
+    match opts.method {
+        Method::NewmarkAverage => {
+            let sys = System {
+                period_s,
+                damping,
+                hysteresis: Hysteresis::Epp,
+                fy_mps2: f64::INFINITY,
+            };
+            NewmarkOscillator::new(sys, dt_s, opts.substeps)
+                .run(accel_mps2)
+                .u_max_m
+        }
+        _ => {
+            crate::response::reference::oscillator_peaks(
+                crate::grid::Oscillator { period_s, damping },
+                dt_s,
+                accel_mps2,
+                crate::response::PeakMode::Exact,
+            )
+            .sd_m
+        }
+    }
+}
+
+/// Both spectra of oscillator (T, ξ) under `accel_mps2` sampled at `dt_s`.
+/// `opts` must have passed [`SpectrumOptions::validate`].
+pub fn oscillator_spectra(
+    period_s: f64,
+    damping: f64,
+    dt_s: f64,
+    accel_mps2: &[f64],
+    opts: &SpectrumOptions,
+) -> OscillatorSpectra {
+    let k = crate::response::coefficients::omega(period_s).powi(2);
+    let u0 = elastic_peak_m(period_s, damping, dt_s, accel_mps2, opts);
+    let f0 = k * u0;
+    let steps = accel_mps2.len().saturating_sub(1) as u64;
+    let mut system_steps = steps;
+    let mut out = OscillatorSpectra {
+        period_s,
+        damping,
+        u0_m: u0,
+        f0_mps2: f0,
+        ductility: Vec::new(),
+        strength: Vec::new(),
+        system_steps: 0,
+    };
+    if !(f0 > 0.0) {
+        // A record of zeros: nothing yields and no strength is needed.
+        out.system_steps = system_steps;
+        return out;
+    }
+    // μ and u_max at f̄y.
+    let mut mu_at = |fy_norm: f64| -> (f64, f64) {
+        let sys = System {
+            period_s,
+            damping,
+            hysteresis: opts.hysteresis,
+            fy_mps2: fy_norm * f0,
+        };
+        let r = simulate(sys, dt_s, accel_mps2, opts);
+        system_steps += steps;
+        (r.u_max_m / sys.uy_m(), r.u_max_m)
+    };
+    if !opts.ductilities.is_empty() {
+        let strengths = opts.scan.strengths();
+        let scan: Vec<(f64, f64)> = strengths.iter().map(|&f| mu_at(f)).collect();
+        for &target in &opts.ductilities {
+            out.ductility
+                .push(search(target, &strengths, &scan, f0, k, &mut mu_at));
+        }
+    }
+    for &r in &opts.strength_reductions {
+        let fy_norm = 1.0 / r;
+        let (mu, um) = if r <= 1.0 {
+            // Never yields (f̄y ≥ 1): the elastic response itself.
+            (u0 * k / (fy_norm * f0), u0)
+        } else {
+            mu_at(fy_norm)
+        };
+        out.strength.push(StrengthPoint {
+            strength_reduction: r,
+            fy_norm,
+            fy_mps2: fy_norm * f0,
+            uy_m: fy_norm * f0 / k,
+            um_m: um,
+            ductility: mu,
+        });
+    }
+    out.system_steps = system_steps;
+    out
+}
+
+/// The largest-strength solution of μ(f̄y) = target from the scan (module docs).
+fn search(
+    target: f64,
+    strengths: &[f64],
+    scan: &[(f64, f64)],
+    f0: f64,
+    k: f64,
+    mu_at: &mut dyn FnMut(f64) -> (f64, f64),
+) -> DuctilityPoint {
+    let point = |fy_norm: f64, (mu, um): (f64, f64), multiple: bool, ill: bool| DuctilityPoint {
+        target_ductility: target,
+        fy_norm,
+        fy_mps2: fy_norm * f0,
+        uy_m: fy_norm * f0 / k,
+        um_m: um,
+        ductility: mu,
+        multiple_solutions: multiple,
+        ill_conditioned: ill,
+    };
+    let close = |mu: f64| (mu / target - 1.0).abs() <= DUCTILITY_TOL;
+    // Crossings: neighbours with μ on either side of the target (or on it).
+    let above = |mu: f64| mu >= target;
+    let crossings = scan
+        .windows(2)
+        .filter(|w| above(w[0].0) != above(w[1].0))
+        .count();
+    let multiple = crossings > 1;
+    // The strongest scan point on the target, or the first bracket going down.
+    let first = (0..scan.len()).find(|&i| close(scan[i].0) || above(scan[i].0));
+    let Some(i) = first else {
+        return point(f64::NAN, (f64::NAN, f64::NAN), multiple, false);
+    };
+    let ill = (1..i).any(|j| {
+        let mu = scan[j].0;
+        mu >= (1.0 - NEAR_MISS) * target && mu >= scan[j - 1].0 && mu >= scan[j + 1].0
+    });
+    if close(scan[i].0) || i == 0 {
+        return point(strengths[i], scan[i], multiple, ill);
+    }
+    // μ(lo) ≥ target > μ(hi), lo < hi.
+    let (mut lo, mut hi) = (strengths[i], strengths[i - 1]);
+    let (mut at_lo, mut at_hi) = (scan[i], scan[i - 1]);
+    for _ in 0..MAX_BISECTIONS {
+        if hi / lo - 1.0 <= 1e-12 {
+            break;
+        }
+        let mid = (lo * hi).sqrt();
+        let r = mu_at(mid);
+        if close(r.0) {
+            return point(mid, r, multiple, ill);
+        }
+        if above(r.0) {
+            lo = mid;
+            at_lo = r;
+        } else {
+            hi = mid;
+            at_hi = r;
+        }
+    }
+    // A jump in μ(f̄y): the end whose μ is nearer the target.
+    if (at_hi.0 - target).abs() <= (at_lo.0 - target).abs() {
+        point(hi, at_hi, multiple, ill)
+    } else {
+        point(lo, at_lo, multiple, ill)
+    }
+}

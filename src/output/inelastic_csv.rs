@@ -1,0 +1,97 @@
+//! `inelastic.csv`: the constant-ductility and constant-strength spectra of a run, tidy:
+//! one row per (record, damping, period, target μ) and per (record, damping, period, R)
+//! (docs/INELASTIC.md). Constant-ductility rows leave `strength_reduction` empty;
+//! constant-strength rows leave `target_ductility` and `multiple_solutions` empty. Where a
+//! target μ is not reached above the scan's weakest strength the strength columns are
+//! empty.
+//!
+//! fy_norm = fy/f0 (f0 the elastic peak force), r_y = 1/fy_norm, ay_g = fy/(m·g) the yield
+//! pseudo-acceleration, uy_m = fy/k, um_m the peak |u|, ductility = um/uy achieved.
+
+use super::{WholeFile, csv_writer, fmt_f64};
+use crate::inelastic::Hysteresis;
+use crate::inelastic::cpu::RecordSpectra;
+use crate::units::G_MPS2;
+
+/// The columns of `inelastic.csv`, in order.
+pub const INELASTIC_COLUMNS: [&str; 13] = [
+    "record",
+    "hysteresis",
+    "damping",
+    "period_s",
+    "target_ductility",
+    "fy_norm",
+    "r_y",
+    "ay_g",
+    "uy_m",
+    "um_m",
+    "ductility",
+    "multiple_solutions",
+    "strength_reduction",
+];
+
+/// `inelastic.csv` of every record's spectra.
+#[derive(Debug, Clone, Copy)]
+pub struct InelasticCsv<'a> {
+    pub hysteresis: Hysteresis,
+    pub spectra: &'a [RecordSpectra],
+}
+
+/// A finite value as [`fmt_f64`] prints it, empty for NaN (not reached).
+fn num(x: f64) -> String {
+    if x.is_nan() {
+        String::new()
+    } else {
+        fmt_f64(x)
+    }
+}
+
+impl WholeFile for InelasticCsv<'_> {
+    fn render(&self, buf: &mut Vec<u8>) -> Result<(), csv::Error> {
+        let mut w = csv_writer(buf);
+        w.write_record(INELASTIC_COLUMNS)?;
+        let hyst = self.hysteresis.name();
+        for rec in self.spectra {
+            for osc in &rec.oscillators {
+                let head = [
+                    rec.record_id.clone(),
+                    hyst.clone(),
+                    fmt_f64(osc.damping),
+                    fmt_f64(osc.period_s),
+                ];
+                for p in &osc.ductility {
+                    let mut row = head.to_vec();
+                    row.extend([
+                        fmt_f64(p.target_ductility),
+                        num(p.fy_norm),
+                        num(1.0 / p.fy_norm),
+                        num(p.fy_mps2 / G_MPS2),
+                        num(p.uy_m),
+                        num(p.um_m),
+                        num(p.ductility),
+                        p.multiple_solutions.to_string(),
+                        String::new(),
+                    ]);
+                    w.write_record(&row)?;
+                }
+                for p in &osc.strength {
+                    let mut row = head.to_vec();
+                    row.extend([
+                        String::new(),
+                        num(p.fy_norm),
+                        num(1.0 / p.fy_norm),
+                        num(p.fy_mps2 / G_MPS2),
+                        num(p.uy_m),
+                        num(p.um_m),
+                        num(p.ductility),
+                        String::new(),
+                        fmt_f64(p.strength_reduction),
+                    ]);
+                    w.write_record(&row)?;
+                }
+            }
+        }
+        w.flush()?;
+        Ok(())
+    }
+}
