@@ -305,7 +305,7 @@ fn split_instants_within_1e_9_of_the_step() {
                         e.residual_value,
                         e.rate
                     );
-                    assert!(e.tau_s >= 0.0 && e.tau_s <= rec.dt_s * (1.0 + 1e-12));
+                    assert!((0.0..=rec.dt_s * (1.0 + 1e-12)).contains(&e.tau_s));
                     checked += 1;
                 }
             }

@@ -45,7 +45,7 @@ pub fn compute(
 ) -> Result<Vec<RecordSpectra>, InelasticError> {
     opts.validate()?;
     for osc in grid.oscillators() {
-        if !(osc.period_s > 0.0) {
+        if osc.period_s.is_nan() || osc.period_s <= 0.0 {
             return Err(InelasticError::Period(osc.period_s));
         }
         if !(0.0..1.0).contains(&osc.damping) {

@@ -450,11 +450,11 @@ impl ExactOscillator {
                         }
                     }
                     Branch::Yielding(sigma) => {
-                        if tau == 0.0 {
-                            if let Some((u1, v1)) = self.yielding_full_step(sigma, (u, v), a0, a1) {
-                                (u, v) = (u1, v1);
-                                break;
-                            }
+                        if tau == 0.0
+                            && let Some((u1, v1)) = self.yielding_full_step(sigma, (u, v), a0, a1)
+                        {
+                            (u, v) = (u1, v1);
+                            break;
                         }
                         let start = self.state(branch, up, (u, v), a0 + slope * tau, slope, 0.0);
                         let eval = |t: f64| {

@@ -212,7 +212,7 @@ pub fn oscillator_spectra(
         strength: Vec::new(),
         system_steps: 0,
     };
-    if !(f0 > 0.0) {
+    if f0.is_nan() || f0 <= 0.0 {
         // A record of zeros: nothing yields and no strength is needed.
         out.system_steps = system_steps;
         return out;

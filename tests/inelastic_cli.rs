@@ -1,0 +1,130 @@
+//! `quakespec inelastic` end to end on Chopra's El Centro record, and its refusals.
+
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+use quakespec::grid::Oscillator;
+use quakespec::record::{self, FileOutcome, ReadOptions};
+use quakespec::response::{PeakMode, reference};
+
+fn qs() -> Command {
+    Command::cargo_bin("quakespec").unwrap()
+}
+
+fn elcentro() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("data/records/csv/elcentro_chopra.csv")
+}
+
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let header = r.headers().unwrap().iter().map(String::from).collect();
+    let rows = r
+        .records()
+        .map(|rec| rec.unwrap().iter().map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+fn num(s: &str) -> f64 {
+    s.parse()
+        .unwrap_or_else(|_| panic!("'{s}' is not a number"))
+}
+
+/// The file's columns as issue 12 gives them; a row per target and per R; μ = 1 rows have
+/// f̄y = 1 and u_m equal to the elastic reference's continuous-time peak (1e-9); R rows
+/// have f̄y = 1/R; every constant-ductility row meets its target to 0.1 %, and
+/// r_y·fy_norm = 1, ay_g = fy_norm·ω²·u0/g, uy_m = fy_norm·u0 hold on every row.
+#[test]
+fn elcentro_end_to_end() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    qs().arg("inelastic")
+        .arg(elcentro())
+        .args(["--out"])
+        .arg(&out)
+        .args(["--periods", "0.5,1", "--damping", "0.05"])
+        .args(["--ductility", "1,2,4", "--strength-reduction", "0.5,4"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains(
+            "1 records x 2 oscillators, epp, exact",
+        ));
+    let (header, rows) = read_csv(&out.join("inelastic.csv"));
+    assert_eq!(
+        header,
+        [
+            "record",
+            "hysteresis",
+            "damping",
+            "period_s",
+            "target_ductility",
+            "fy_norm",
+            "r_y",
+            "ay_g",
+            "uy_m",
+            "um_m",
+            "ductility",
+            "multiple_solutions",
+            "strength_reduction"
+        ]
+    );
+    assert_eq!(rows.len(), 2 * (3 + 2));
+    let rec = match record::read_file(&elcentro(), &ReadOptions::default()) {
+        FileOutcome::Records(mut r) => r.remove(0),
+        other => panic!("{other:?}"),
+    };
+    for row in &rows {
+        let t = num(&row[3]);
+        let u0 = reference::oscillator_peaks(
+            Oscillator {
+                period_s: t,
+                damping: 0.05,
+            },
+            rec.dt_s,
+            &rec.accel_mps2,
+            PeakMode::Exact,
+        )
+        .sd_m;
+        let w2 = (2.0 * std::f64::consts::PI / t).powi(2);
+        let fy_norm = num(&row[5]);
+        assert_eq!(row[1], "epp");
+        assert!((num(&row[6]) * fy_norm - 1.0).abs() < 1e-12, "{row:?}");
+        assert!(
+            (num(&row[7]) - fy_norm * w2 * u0 / 9.80665).abs() < 1e-9 * num(&row[7]),
+            "{row:?}"
+        );
+        assert!((num(&row[8]) - fy_norm * u0).abs() < 1e-9 * u0, "{row:?}");
+        if row[12].is_empty() {
+            let target = num(&row[4]);
+            assert!((num(&row[10]) / target - 1.0).abs() <= 1e-3, "{row:?}");
+            if target == 1.0 {
+                assert_eq!(fy_norm, 1.0, "{row:?}");
+                assert!((num(&row[9]) - u0).abs() < 1e-9 * u0, "{row:?}");
+            }
+        } else {
+            assert!((fy_norm * num(&row[12]) - 1.0).abs() < 1e-12, "{row:?}");
+        }
+    }
+}
+
+#[test]
+fn refuses_a_ductility_below_one_and_an_unknown_hysteresis() {
+    let dir = tempfile::tempdir().unwrap();
+    qs().arg("inelastic")
+        .arg(elcentro())
+        .arg("--out")
+        .arg(dir.path())
+        .args(["--ductility", "0.5"])
+        .assert()
+        .failure()
+        .stderr(predicate::str::contains("target ductility 0.5 is below 1"));
+    qs().arg("inelastic")
+        .arg(elcentro())
+        .arg("--out")
+        .arg(dir.path())
+        .args(["--hysteresis", "trilinear"])
+        .assert()
+        .failure()
+        .stderr(predicate::str::contains("unknown hysteresis 'trilinear'"));
+}
