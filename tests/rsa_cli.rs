@@ -431,3 +431,102 @@ fn refusals_name_what_to_change() {
         .assert()
         .success();
 }
+
+/// code.csv as (quantity → value, clause).
+fn code_rows(path: &Path) -> std::collections::HashMap<String, (f64, String)> {
+    let (header, rows) = read_csv(path);
+    assert_eq!(header, ["quantity", "value", "unit", "clause"]);
+    rows.into_iter()
+        .map(|r| (r[0].clone(), (r[1].parse().unwrap(), r[3].clone())))
+        .collect()
+}
+
+#[test]
+fn code_asce7_runs_elf_beside_the_modal_procedure_scaled_to_it() {
+    // Chopra's frame (5 × 12 ft, 100 kip a floor) with SDS 1.0, SD1 0.6, S1 0.6, TL 8,
+    // R 8, Cd 5.5, Ie 1, steel moment frame. By hand, ASCE/SEI 7-16: Ta = 0.028·60^0.8 s
+    // (Eq. 12.8-7, Table 12.8-2), Cu = 1.4 (Table 12.8-1, SD1 ≥ 0.4), T = min(T1 = 2.0 s,
+    // Cu·Ta) = Cu·Ta (§12.8.2); Cs = SD1/(T·R/Ie) (Eq. 12.8-3, below SDS/(R/Ie) = 0.125,
+    // above 0.044 and 0.5·S1/(R/Ie) = 0.0375); V = Cs·W, W = 500 kip (Eq. 12.8-1).
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("code");
+    let args = [
+        "--code",
+        "asce7",
+        "--sds",
+        "1.0",
+        "--sd1",
+        "0.6",
+        "--s1",
+        "0.6",
+        "--tl",
+        "8",
+        "--r",
+        "8",
+        "--cd",
+        "5.5",
+        "--ie",
+        "1",
+        "--structure-type",
+        "steel-mrf",
+    ];
+    qs().arg("rsa")
+        .arg(chopra())
+        .args(args)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("(Eq. 12.8-3)"));
+    let code = code_rows(&out.join("code.csv"));
+    let ta_s = 0.028 * 60f64.powf(0.8);
+    let t_s = 1.4 * ta_s;
+    let cs = 0.6 / (t_s * 8.0);
+    let v_kip = cs * 500.0;
+    for (q, want) in [("Ta", ta_s), ("T", t_s), ("Cs", cs), ("V", v_kip)] {
+        let got = code[q].0;
+        assert!(
+            rel(got, want) < 1e-9,
+            "{q}: code.csv {got} vs by hand {want}"
+        );
+    }
+    assert_eq!(code["Cs"].1, "12.8-3", "governing clause");
+    // The modal side: Vt is the elastic CQC base shear of rsa.csv divided by R/Ie
+    // (§12.9.1.2); below V, so every force is scaled by V/Vt and the design base shear is V
+    // (§12.9.1.4.1); Cs did not come from Eq. 12.8-6, so drifts are not scaled further.
+    let rsa = read_csv(&out.join("rsa.csv"));
+    let elastic_kip = column(&rsa, "storey_shear_cqc_kip")[0];
+    let vt_kip = elastic_kip / 8.0;
+    assert!(vt_kip < v_kip, "the case scales: Vt {vt_kip} vs V {v_kip}");
+    let checks = [
+        ("modal_Vt_elastic", elastic_kip),
+        ("modal_Vt", vt_kip),
+        ("modal_force_scale", v_kip / vt_kip),
+        ("modal_V", v_kip),
+        ("modal_drift_scale", 1.0),
+    ];
+    for (q, want) in checks {
+        let got = code[q].0;
+        assert!(rel(got, want) < 1e-9, "{q}: code.csv {got} vs {want}");
+    }
+    // Modal drifts are the elastic CQC drifts × Cd/R (§12.9.1.2: ÷ R/Ie, × Cd/Ie).
+    let drift = column(&rsa, "drift_cqc_in");
+    for (j, d) in drift.iter().enumerate() {
+        let got = code[&format!("modal_drift_{}", j + 1)].0;
+        let want = d * 5.5 / 8.0;
+        assert!(
+            rel(got, want) < 1e-9,
+            "storey {}: drift {got} vs {want}",
+            j + 1
+        );
+    }
+    // Without Ct and x there is no Ta: refused, saying what to give.
+    qs().arg("rsa")
+        .arg(chopra())
+        .args(&args[..16])
+        .arg("--out")
+        .arg(dir.path().join("none"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--structure-type"));
+}

@@ -4,6 +4,7 @@
 mod bench;
 mod compute;
 mod design;
+mod inelastic;
 mod input;
 mod merge;
 mod modal;
@@ -53,6 +54,9 @@ pub enum Command {
     Rsa(rsa::RsaArgs),
     /// Response-history analysis of a structure under records, by modal superposition.
     Rha(rha::RhaArgs),
+    /// Inelastic spectra: constant-ductility and constant-strength spectra of yielding
+    /// (EPP or bilinear) oscillators, written as inelastic.csv.
+    Inelastic(inelastic::InelasticArgs),
 }
 
 /// How a command ended when it did not fail outright.
@@ -99,5 +103,6 @@ pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
         Command::Modal(a) => modal::run(a),
         Command::Rsa(a) => rsa::run(a),
         Command::Rha(a) => rha::run(a),
+        Command::Inelastic(a) => inelastic::run(a),
     }
 }

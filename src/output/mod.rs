@@ -12,6 +12,8 @@
 //!   [`code_csv::CodeCsv`],
 //!   [`rha_csv::RhaCsv`], [`rha_csv::RhaRecordsCsv`], [`rha_csv::RhaSuiteCsv`],
 //!   [`run_json::RunJson`], [`image::SvgFile`], [`image::PngFile`].
+//!   [`inelastic_csv::InelasticCsv`], [`run_json::RunJson`], [`image::SvgFile`],
+//!   [`image::PngFile`].
 //!
 //! Either way the file is written to a temporary file in the destination folder and
 //! renamed into place ([`atomic`]), so a crash or a failed record never leaves a
@@ -23,6 +25,7 @@ pub mod atomic;
 pub mod code_csv;
 pub mod csv_read;
 pub mod image;
+pub mod inelastic_csv;
 pub mod layout;
 pub mod modes_csv;
 pub mod pair_plot_files;
@@ -44,6 +47,7 @@ use std::path::{Path, PathBuf};
 
 pub use code_csv::CodeCsv;
 pub use image::{PngFile, RecordPlotFiles, SvgFile};
+pub use inelastic_csv::InelasticCsv;
 pub use layout::{PairFile, RecordFile, RunLayout, record_stem};
 pub use modes_csv::{ModeShapesCsv, ModesCsv};
 pub use problems_csv::{ProblemStatus, ProblemsCsvWriter};
