@@ -33,6 +33,11 @@ const F32: &[Precision] = &[Precision::F32];
 const BOTH: &[Precision] = &[Precision::F32, Precision::F64];
 
 const CHECKS: &[(&str, &[Precision], Check)] = &[
+    (
+        "histories_match_the_f64_recurrence",
+        BOTH,
+        histories_match_the_f64_recurrence,
+    ),
     ("kernel_matches_its_mirror", F32, kernel_matches_its_mirror),
     (
         "matches_the_cpu_on_synthetic_records",
@@ -300,6 +305,70 @@ fn long_sub_stepped_record_matches_the_cpu(gpu: &'static GpuBackend) -> Result<(
         &c,
         &with_peaks(PeakMode::Peer),
     )
+}
+
+/// The history kernel (shaders/history.wgsl, what `rha --backend gpu` integrates modes
+/// with) against the plain f64 recurrence u_{k+1} = A u_k + b0 a_k + b1 a_{k+1}: mixed
+/// records, five building-like modes, and one record of 70 000 samples, past the 65 535
+/// loop-header passes after which llvmpipe silently ends an invocation's loops — the
+/// chunking must carry the state across. f32: 2e-5 of each history's peak (the increment
+/// form keeps ~1e-6, docs/NUMERICS.md); f64: 1e-11 (rounding of a different operation
+/// order only).
+fn histories_match_the_f64_recurrence(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    use quakespec::grid::Oscillator;
+    use quakespec::response::coefficients;
+    use quakespec::response::gpu::history_layout::HistoryInput;
+    let mut recs = bench::mixed_records();
+    recs.push(bench::broadband_record("long_70000", 70_000, 0.005, 11));
+    let oscs: Vec<Oscillator> = [
+        (2.0, 0.05),
+        (0.6852, 0.04),
+        (0.4346, 0.05),
+        (0.3383, 0.07),
+        (0.05, 0.1),
+    ]
+    .iter()
+    .map(|&(period_s, damping)| Oscillator { period_s, damping })
+    .collect();
+    let inputs: Vec<HistoryInput> = recs
+        .iter()
+        .map(|r| HistoryInput {
+            accel_mps2: &r.accel_mps2,
+            dt_s: r.dt_s,
+            oscillators: &oscs,
+        })
+        .collect();
+    let got = gpu.displacement_histories(&inputs)?;
+    let tol = match gpu.precision() {
+        Precision::F32 => 2e-5,
+        Precision::F64 => 1e-11,
+    };
+    for (r, per_osc) in recs.iter().zip(&got) {
+        for (o, h) in oscs.iter().zip(per_osc) {
+            let c = coefficients::exact(*o, r.dt_s);
+            let a = c.a();
+            let (mut u, mut v, mut peak, mut worst) = (0.0f64, 0.0f64, 0.0f64, h[0].abs());
+            for (k, pair) in r.accel_mps2.windows(2).enumerate() {
+                let (a0, a1) = (pair[0], pair[1]);
+                (u, v) = (
+                    a[0][0] * u + a[0][1] * v + c.b0[0] * a0 + c.b1[0] * a1,
+                    a[1][0] * u + a[1][1] * v + c.b0[1] * a0 + c.b1[1] * a1,
+                );
+                peak = peak.max(u.abs());
+                worst = worst.max((h[k + 1] - u).abs());
+            }
+            let d = worst / peak;
+            // NaN must fail too.
+            if d.is_nan() || d > tol {
+                return Err(format!(
+                    "record {} T = {} s ξ = {}: GPU history differs from the f64 recurrence by {d:e} of its peak {peak:e} m (limit {tol:e})",
+                    r.id, o.period_s, o.damping
+                )
+                .into());
+            }
+        }
+    }
+    Ok(())
 }
 
 /// `--peaks exact` is refused with the way out named, not computed some other way.

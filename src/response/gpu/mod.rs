@@ -26,6 +26,8 @@
 //! they live in [`crate::bench`].
 
 pub mod adapter;
+pub mod history_layout;
+pub mod history_mirror;
 pub mod layout;
 pub mod mirror;
 pub mod pairs_layout;
@@ -38,6 +40,7 @@ use std::time::{Duration, Instant};
 
 pub use self::adapter::{ADAPTER_ENV, AdapterSummary, check_precision, probe_adapter};
 use self::adapter::{choose_adapter, new_instance};
+use self::history_layout::{HistReal, HistoryInput};
 use self::layout::{BatchLimits, Packed, Params, Real};
 use self::pairs_layout::{PairPacked, PairParams, PairReal};
 use crate::grid::OscillatorGrid;
@@ -63,6 +66,9 @@ pub const SHADER_TEMPLATE: &str = include_str!("../../../shaders/oscillator.wgsl
 
 /// The pair kernel's source, before specialization ([`pair_shader_source`]).
 pub const PAIR_SHADER_TEMPLATE: &str = include_str!("../../../shaders/pairs.wgsl");
+
+/// The displacement-history kernel's WGSL, with the same placeholders as the peak kernel's.
+pub const HISTORY_SHADER_TEMPLATE: &str = include_str!("../../../shaders/history.wgsl");
 
 /// Floating-point precision of the kernel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -125,6 +131,17 @@ pub fn shader_source(precision: Precision) -> String {
         .replace("{{WORKGROUP_SIZE}}", &WORKGROUP_SIZE.to_string())
 }
 
+/// The history kernel's WGSL for `precision`: its element type and workgroup size written in.
+pub fn history_shader_source(precision: Precision) -> String {
+    let float = match precision {
+        Precision::F32 => <f32 as Real>::WGSL,
+        Precision::F64 => <f64 as Real>::WGSL,
+    };
+    HISTORY_SHADER_TEMPLATE
+        .replace("{{FLOAT}}", float)
+        .replace("{{WORKGROUP_SIZE}}", &WORKGROUP_SIZE.to_string())
+}
+
 /// The pair kernel's WGSL for `precision`: the template with its element type, workgroup
 /// size and the angle shortcut's slack and floor ([`pairs_layout::SKIP_SLACK_F32`],
 /// [`pairs_layout::SKIP_FLOOR_M`]) written in.
@@ -163,6 +180,8 @@ pub struct GpuBackend {
     bind_layout: wgpu::BindGroupLayout,
     pair_pipeline: wgpu::ComputePipeline,
     pair_bind_layout: wgpu::BindGroupLayout,
+    history_pipeline: wgpu::ComputePipeline,
+    history_bind_layout: wgpu::BindGroupLayout,
     /// Whether the pair kernel skips the angle loop where no peak can grow (always, but
     /// for the tests that check the shortcut against every angle at every step).
     pair_shortcut: bool,
@@ -281,7 +300,7 @@ impl GpuBackend {
             max_workgroups_per_dim: alimits.max_compute_workgroups_per_dimension,
             workgroup_size: WORKGROUP_SIZE,
         };
-        let (pipeline, bind_layout, pair_pipeline, pair_bind_layout) =
+        let (pipeline, bind_layout, pair_pipeline, pair_bind_layout, history) =
             with_error_scopes(&device, || {
                 let (p, l) = build_pipeline(
                     &device,
@@ -295,7 +314,13 @@ impl GpuBackend {
                     pair_shader_source(precision),
                     &PAIR_BINDINGS,
                 );
-                Ok((p, l, pp, pl))
+                let h = build_pipeline(
+                    &device,
+                    "history kernel",
+                    history_shader_source(precision),
+                    &HISTORY_BINDINGS,
+                );
+                Ok((p, l, pp, pl, h))
             })
             .map_err(|e| GpuError::Pipeline {
                 adapter: summary.name.clone(),
@@ -312,6 +337,8 @@ impl GpuBackend {
             bind_layout,
             pair_pipeline,
             pair_bind_layout,
+            history_pipeline: history.0,
+            history_bind_layout: history.1,
             pair_shortcut: true,
             loop_limit: summary
                 .is_software()
@@ -711,6 +738,17 @@ const PAIR_BINDINGS: [Binding; 7] = [
     Binding::ReadWrite,
 ];
 
+/// shaders/history.wgsl, @group(0) @binding(0..5): params, samples, spans, oscs, states,
+/// history.
+const HISTORY_BINDINGS: [Binding; 6] = [
+    Binding::Uniform(std::mem::size_of::<Params>() as u64),
+    Binding::Read,
+    Binding::Read,
+    Binding::Read,
+    Binding::ReadWrite,
+    Binding::ReadWrite,
+];
+
 fn build_pipeline(
     device: &wgpu::Device,
     label: &str,
@@ -762,6 +800,115 @@ fn build_pipeline(
         cache: None,
     });
     (pipeline, bind_layout)
+}
+
+impl GpuBackend {
+    /// The relative displacement u(t), m, of every oscillator of every input at every
+    /// sample (`[input][oscillator][sample]`, from rest: u = 0 at sample 0), by the exact
+    /// recurrence at the record's own step: what `rha` superposes. Batches respect the
+    /// adapter's limits; each is uploaded, run in chunks and read back before the next.
+    pub fn displacement_histories(
+        &self,
+        inputs: &[HistoryInput],
+    ) -> Result<Vec<Vec<Vec<f64>>>, ResponseError> {
+        let mut out = history_layout::empty_histories(inputs);
+        match self.precision {
+            Precision::F32 => self.run_history_batches::<f32>(inputs, &mut out)?,
+            Precision::F64 => self.run_history_batches::<f64>(inputs, &mut out)?,
+        }
+        Ok(out)
+    }
+
+    fn run_history_batches<R: HistReal>(
+        &self,
+        inputs: &[HistoryInput],
+        out: &mut [Vec<Vec<f64>>],
+    ) -> Result<(), ResponseError> {
+        for p in history_layout::plan::<R>(inputs, &self.limits)? {
+            self.checked(|| {
+                let samples = self.storage_with("samples", bytemuck::cast_slice(&p.samples));
+                let spans = self.storage_with("spans", bytemuck::cast_slice(&p.spans));
+                let oscs = self.storage_with("oscs", bytemuck::cast_slice(&p.oscs));
+                let buffer = |label, size: usize, usage| {
+                    self.device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some(label),
+                        size: size as u64,
+                        usage,
+                        mapped_at_creation: false,
+                    })
+                };
+                let rw = wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC
+                    | wgpu::BufferUsages::COPY_DST;
+                let states = buffer(
+                    "history states",
+                    p.oscs.len() * std::mem::size_of::<R::HistState>(),
+                    rw,
+                );
+                let history_bytes = p.history_len * std::mem::size_of::<R>();
+                let history = buffer("history", history_bytes, rw);
+                let readback = buffer(
+                    "history readback",
+                    history_bytes,
+                    wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                );
+                let params = buffer(
+                    "history params",
+                    std::mem::size_of::<Params>(),
+                    wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                );
+                // Binding order: shaders/history.wgsl, @group(0) @binding(0..5).
+                let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("history batch"),
+                    layout: &self.history_bind_layout,
+                    entries: &[&params, &samples, &spans, &oscs, &states, &history]
+                        .iter()
+                        .enumerate()
+                        .map(|(i, b)| wgpu::BindGroupEntry {
+                            binding: i as u32,
+                            resource: b.as_entire_binding(),
+                        })
+                        .collect::<Vec<_>>(),
+                });
+                let (x, y, row_len) = self.limits.dispatch_shape(p.n_osc());
+                let len = layout::chunk_len(p.n_osc(), 1, self.steps_per_dispatch, self.loop_limit);
+                let mut first = true;
+                for (step0, nsteps) in layout::chunks(p.max_steps, len) {
+                    let prm = Params {
+                        step0,
+                        nsteps,
+                        n_osc: p.n_osc(),
+                        row_len,
+                    };
+                    self.queue
+                        .write_buffer(&params, 0, bytemuck::bytes_of(&prm));
+                    // Sample 0 of every history is the rest the clear leaves.
+                    let clear: &[&wgpu::Buffer] = if first { &[&states, &history] } else { &[] };
+                    self.submit_chunk(
+                        "histories",
+                        &self.history_pipeline,
+                        &bind_group,
+                        clear,
+                        (x, y),
+                    );
+                    first = false;
+                }
+                let mut enc = self
+                    .device
+                    .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                        label: Some("history readback"),
+                    });
+                enc.copy_buffer_to_buffer(&history, 0, &readback, 0, None);
+                self.queue.submit([enc.finish()]);
+                self.map_readback(&readback, |view| {
+                    // Copy out: a mapped range need not be 8-byte aligned.
+                    let values: Vec<R> = bytemuck::pod_collect_to_vec(view);
+                    history_layout::scatter(&values, &p.owners, out);
+                })
+            })?;
+        }
+        Ok(())
+    }
 }
 
 impl Backend for GpuBackend {
@@ -1008,6 +1155,8 @@ impl PairBackend for GpuBackend {
     }
 }
 
+#[cfg(test)]
+mod history_tests;
 #[cfg(test)]
 mod pairs_tests;
 #[cfg(test)]
