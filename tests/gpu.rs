@@ -38,6 +38,11 @@ const CHECKS: &[(&str, &[Precision], Check)] = &[
         BOTH,
         histories_match_the_f64_recurrence,
     ),
+    (
+        "rha_on_the_gpu_matches_the_cpu",
+        BOTH,
+        rha_on_the_gpu_matches_the_cpu,
+    ),
     ("kernel_matches_its_mirror", F32, kernel_matches_its_mirror),
     (
         "matches_the_cpu_on_synthetic_records",
@@ -365,6 +370,54 @@ fn histories_match_the_f64_recurrence(gpu: &'static GpuBackend) -> Result<(), Fa
                     r.id, o.period_s, o.damping
                 )
                 .into());
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `rha` with the GPU integrating the modes gives the CPU's peaks: Chopra's five-storey
+/// frame (data/structures) under the mixed records, every peak of every floor and storey.
+/// The superposition is linear in the histories, so the peaks keep the histories'
+/// agreement: f32 5e-5 (histories 2e-5 of their peaks, summed over five modes), f64 1e-10.
+fn rha_on_the_gpu_matches_the_cpu(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    use quakespec::structure::rha::{self, CpuHistories, RhaModel};
+    use quakespec::structure::{ModalDamping, Modes, shear_building};
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/structures/chopra_5storey.csv");
+    let s = shear_building::read(&path)?;
+    let modes = Modes::solve(&s)?;
+    let model = RhaModel::new(&s, &modes, &ModalDamping::Uniform(0.05))?;
+    let recs = bench::mixed_records();
+    let (on_gpu, _) = rha::analyse(&model, &recs, gpu, 2)?;
+    let (on_cpu, _) = rha::analyse(&model, &recs, &CpuHistories, 2)?;
+    let tol = match gpu.precision() {
+        Precision::F32 => 5e-5,
+        Precision::F64 => 1e-10,
+    };
+    for ((r, g), c) in recs.iter().zip(&on_gpu).zip(&on_cpu) {
+        let (gs, cs) = (g.storeys.as_ref().unwrap(), c.storeys.as_ref().unwrap());
+        let pairs = [
+            ("floor displacement", &g.displacement_m, &c.displacement_m),
+            ("drift", &gs.drift_m, &cs.drift_m),
+            ("storey shear", &gs.shear_n, &cs.shear_n),
+            (
+                "overturning moment",
+                &gs.overturning_moment_nm,
+                &cs.overturning_moment_nm,
+            ),
+        ];
+        for (what, gv, cv) in pairs {
+            for (j, (a, b)) in gv.iter().zip(cv.iter()).enumerate() {
+                let d = (a - b).abs() / b.abs();
+                if d.is_nan() || d > tol {
+                    return Err(format!(
+                        "record {}, storey {}: {what} gpu {a:e} vs cpu {b:e} ({d:e}, limit {tol:e})",
+                        r.id,
+                        j + 1
+                    )
+                    .into());
+                }
             }
         }
     }

@@ -173,8 +173,9 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Outcome> {
     Ok(Outcome::AllGood)
 }
 
-/// `quakespec bench --rha`: the response-history workload on the CPU.
+/// `quakespec bench --rha`: the response-history workload on each of --backend (cpu, gpu).
 fn run_rha(args: &BenchArgs) -> anyhow::Result<Outcome> {
+    use quakespec::structure::rha::{CpuHistories, HistoryBackend};
     anyhow::ensure!(args.storeys >= 1, "--storeys must be >= 1");
     let w = bench::RhaWorkload {
         storeys: args.storeys,
@@ -185,23 +186,32 @@ fn run_rha(args: &BenchArgs) -> anyhow::Result<Outcome> {
     let structure = w.structure();
     let t1 = quakespec::structure::Modes::solve(&structure)?.modes[0].period_s;
     let records = w.records();
-    let backend = quakespec::structure::rha::CpuHistories;
     println!(
         "rha workload: {} ({} modes, T1 = {t1:.3} s, 5 % damping), {} records x {} samples at {} s",
         structure.name, w.storeys, w.records, w.samples, w.dt_s
     );
-    let f = bench::time_rha(&structure, &records, &backend, args.repeats)?;
-    println!(
-        "end to end {:.3} s: model {:.4} s, integration {:.3} s ({} oscillators, {:.3e} oscillator-steps/s), superposition and peaks {:.3} s  ({}, best of {})",
-        f.end_to_end_s,
-        f.model_s,
-        f.integration_s,
-        f.oscillators,
-        f.oscillator_steps as f64 / f.integration_s.max(1e-9),
-        f.superposition_s,
-        quakespec::structure::rha::HistoryBackend::describe(&backend),
-        args.repeats.max(1)
-    );
+    // The CPU history path is the reference's own arithmetic: `reference` adds nothing.
+    let mut gpu = None;
+    for name in args.backend.split(',').map(str::trim) {
+        let backend: &dyn HistoryBackend = match name {
+            "cpu" => &CpuHistories,
+            "gpu" => gpu.insert(GpuBackend::new(args.precision).context("--backend gpu")?),
+            "reference" => continue,
+            other => anyhow::bail!("--backend {other}: bench --rha runs cpu and gpu"),
+        };
+        let f = bench::time_rha(&structure, &records, backend, args.repeats)?;
+        println!(
+            "end to end {:.3} s: model {:.4} s, integration {:.3} s ({} oscillators, {:.3e} oscillator-steps/s), superposition and peaks {:.3} s  ({}, best of {})",
+            f.end_to_end_s,
+            f.model_s,
+            f.integration_s,
+            f.oscillators,
+            f.oscillator_steps as f64 / f.integration_s.max(1e-9),
+            f.superposition_s,
+            backend.describe(),
+            args.repeats.max(1)
+        );
+    }
     Ok(Outcome::AllGood)
 }
 

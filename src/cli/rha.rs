@@ -11,6 +11,7 @@ use anyhow::Context;
 use quakespec::output::{RhaCsv, RhaRecordsCsv, RhaSuiteCsv, SvgFile, WholeFile};
 use quakespec::plot::rha::rha_suite_svg;
 use quakespec::record::{Format, ReadOptions};
+use quakespec::response::gpu::{GpuBackend, Precision};
 use quakespec::run::collect::read_records;
 use quakespec::structure::rha::{self, CpuHistories, HistoryBackend, RhaModel, RhaSuite};
 use quakespec::structure::{Modes, ReportUnits};
@@ -43,6 +44,14 @@ pub struct RhaArgs {
     /// plot (rha_suite.svg).
     #[arg(long)]
     pub suite: bool,
+    /// Where the modal histories are integrated: cpu (f64, rayon) or gpu (wgpu,
+    /// shaders/history.wgsl; records × modes in batches within the adapter's limits).
+    #[arg(long, default_value = "cpu", value_parser = ["cpu", "gpu"])]
+    pub backend: String,
+    /// Precision of the GPU kernel: f32 (everywhere) or f64 (where the adapter has
+    /// SHADER_F64).
+    #[arg(long, default_value = "f32")]
+    pub precision: Precision,
     /// Skip format sniffing: peer-at2, cosmos-v2, csmip-v2, smc, knet, text2, text1.
     #[arg(long)]
     pub format: Option<Format>,
@@ -100,8 +109,15 @@ pub fn run(args: RhaArgs) -> anyhow::Result<Outcome> {
         eprintln!("error: no records in the inputs given");
         return Ok(Outcome::NothingComputed);
     }
-    let backend = CpuHistories;
-    let (peaks, timings) = rha::analyse(&model, &records, &backend, rha::DEFAULT_BATCH)?;
+    let gpu;
+    let backend: &dyn HistoryBackend = match args.backend.as_str() {
+        "gpu" => {
+            gpu = GpuBackend::new(args.precision).context("--backend gpu")?;
+            &gpu
+        }
+        _ => &CpuHistories,
+    };
+    let (peaks, timings) = rha::analyse(&model, &records, backend, rha::DEFAULT_BATCH)?;
     let mut written = vec![args.out.join("rha.csv"), args.out.join("rha_records.csv")];
     RhaCsv {
         structure: &structure,

@@ -37,6 +37,8 @@ use super::{DampingError, ModalDamping, Modes, StaticResponse, Structure, Struct
 use crate::grid::Oscillator;
 use crate::record::Record;
 use crate::response::coefficients;
+use crate::response::gpu::GpuBackend;
+use crate::response::gpu::history_layout::HistoryInput;
 use crate::stats::{self, Summary};
 
 /// Samples of one superposition block: 20 modes × 512 samples of D (80 KiB) and
@@ -290,6 +292,40 @@ impl HistoryBackend for CpuHistories {
         Ok(records
             .par_iter()
             .map(|r| modal_histories(&r.accel_mps2, r.dt_s, oscillators))
+            .collect())
+    }
+}
+
+/// The GPU: every (record, mode) one invocation of shaders/history.wgsl
+/// ([`GpuBackend::displacement_histories`]), records × modes in batches within the
+/// adapter's limits, f32 or f64 as the backend was built. f32 keeps each history to
+/// ~1e-6 of its peak (the increment form, docs/NUMERICS.md).
+impl HistoryBackend for GpuBackend {
+    fn describe(&self) -> String {
+        crate::response::Backend::describe(self)
+    }
+
+    fn histories(
+        &self,
+        records: &[Record],
+        oscillators: &[Oscillator],
+    ) -> Result<Vec<DMatrix<f64>>, RhaError> {
+        let inputs: Vec<HistoryInput> = records
+            .iter()
+            .map(|r| HistoryInput {
+                accel_mps2: &r.accel_mps2,
+                dt_s: r.dt_s,
+                oscillators,
+            })
+            .collect();
+        let h = self
+            .displacement_histories(&inputs)
+            .map_err(|e| RhaError::Backend(e.to_string()))?;
+        Ok(h.into_iter()
+            .zip(records)
+            .map(|(per_osc, r)| {
+                DMatrix::from_fn(oscillators.len(), r.accel_mps2.len(), |i, k| per_osc[i][k])
+            })
             .collect())
     }
 }
