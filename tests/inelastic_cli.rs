@@ -1,34 +1,18 @@
 //! `quakespec inelastic` end to end on Chopra's El Centro record, and its refusals.
 
+mod common;
+
+use common::{num, qs, read_csv};
+
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
 use predicates::prelude::*;
 use quakespec::grid::Oscillator;
 use quakespec::record::{self, FileOutcome, ReadOptions};
 use quakespec::response::{PeakMode, reference};
 
-fn qs() -> Command {
-    Command::cargo_bin("quakespec").unwrap()
-}
-
 fn elcentro() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("data/records/csv/elcentro_chopra.csv")
-}
-
-fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut r = csv::Reader::from_path(path).unwrap();
-    let header = r.headers().unwrap().iter().map(String::from).collect();
-    let rows = r
-        .records()
-        .map(|rec| rec.unwrap().iter().map(String::from).collect())
-        .collect();
-    (header, rows)
-}
-
-fn num(s: &str) -> f64 {
-    s.parse()
-        .unwrap_or_else(|_| panic!("'{s}' is not a number"))
 }
 
 /// The file's columns as issue 12 gives them; a row per target and per R; μ = 1 rows have

@@ -1,35 +1,18 @@
 //! `quakespec modal` end to end on Chopra's five-storey shear frame (data/structures/), and
 //! its refusals of bad input.
 
+mod common;
+
+use common::{num, qs, read_csv};
+
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
 use predicates::prelude::*;
-
-fn qs() -> Command {
-    Command::cargo_bin("quakespec").unwrap()
-}
 
 fn sample(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("data/structures")
         .join(name)
-}
-
-/// A CSV's header and rows, read with the csv crate.
-fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut r = csv::Reader::from_path(path).unwrap();
-    let header = r.headers().unwrap().iter().map(String::from).collect();
-    let rows = r
-        .records()
-        .map(|rec| rec.unwrap().iter().map(String::from).collect())
-        .collect();
-    (header, rows)
-}
-
-fn num(s: &str) -> f64 {
-    s.parse()
-        .unwrap_or_else(|_| panic!("'{s}' is not a number"))
 }
 
 /// Chopra, *Dynamics of Structures*, the five-storey frame (ch. 13): periods and

@@ -1,33 +1,16 @@
 //! `quakespec rha` end to end: Chopra's five-storey frame under bundled records, a
 //! one-storey structure against `compute`'s SDOF spectrum, and bad records skipped.
 
+mod common;
+
+use common::{num, qs, read_csv};
+
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
 use predicates::prelude::*;
-
-fn qs() -> Command {
-    Command::cargo_bin("quakespec").unwrap()
-}
 
 fn data(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("data").join(rel)
-}
-
-/// A CSV's header and rows, read with the csv crate.
-fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut r = csv::Reader::from_path(path).unwrap();
-    let header = r.headers().unwrap().iter().map(String::from).collect();
-    let rows = r
-        .records()
-        .map(|rec| rec.unwrap().iter().map(String::from).collect())
-        .collect();
-    (header, rows)
-}
-
-fn num(s: &str) -> f64 {
-    s.parse()
-        .unwrap_or_else(|_| panic!("'{s}' is not a number"))
 }
 
 fn col(header: &[String], name: &str) -> usize {

@@ -4,14 +4,13 @@
 //! spectra.csv, suite.csv and rotd.csv inputs, general matrices with equal frequencies,
 //! and the refusals.
 
+mod common;
+
+use common::{qs, read_csv};
+
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
 use predicates::prelude::*;
-
-fn qs() -> Command {
-    Command::cargo_bin("quakespec").unwrap()
-}
 
 fn chopra() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("data/structures/chopra_5storey.csv")
@@ -19,17 +18,6 @@ fn chopra() -> PathBuf {
 
 /// g in in/s² (g = 9.80665 m/s²).
 const G_INPS2: f64 = 9.80665 / 0.0254;
-
-/// A CSV's header and rows, read with the csv crate.
-fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut r = csv::Reader::from_path(path).unwrap();
-    let header = r.headers().unwrap().iter().map(String::from).collect();
-    let rows = r
-        .records()
-        .map(|rec| rec.unwrap().iter().map(String::from).collect())
-        .collect();
-    (header, rows)
-}
 
 /// Column `name` of a table, as numbers.
 fn column(table: &(Vec<String>, Vec<Vec<String>>), name: &str) -> Vec<f64> {

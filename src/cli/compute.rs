@@ -9,7 +9,6 @@ use anyhow::Context;
 use quakespec::grid::{self, OscillatorGrid};
 use quakespec::pairs::PairSpec;
 use quakespec::plot::{Axes, PlotFormat, PlotOptions};
-use quakespec::record::{Format, ReadOptions};
 use quakespec::response::gpu::Precision;
 use quakespec::response::pairs::Angles;
 use quakespec::response::pipeline::BatchBounds;
@@ -20,9 +19,10 @@ use quakespec::run::interrupt::{self, Interrupt};
 use quakespec::run::pairs::PairsConfig;
 use quakespec::run::shard::Shard;
 use quakespec::run::{self, RunConfig, RunEvent, RunReport};
-use quakespec::units::{AccelUnit, LengthUnit};
+use quakespec::units::LengthUnit;
 
 use super::Outcome;
+use super::read_args::ReadArgs;
 
 #[derive(Debug, clap::Args)]
 pub struct ComputeArgs {
@@ -63,15 +63,8 @@ pub struct ComputeArgs {
     /// record length only (PEER's convention).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub tail: f64,
-    /// Skip format sniffing: peer-at2, cosmos-v2, csmip-v2, smc, knet, text2, text1.
-    #[arg(long)]
-    pub format: Option<Format>,
-    /// Time step (s) of single-column text files.
-    #[arg(long, allow_negative_numbers = true)]
-    pub dt: Option<f64>,
-    /// Units of text files whose header does not state them: g, gal (cm/s2), m/s2, ...
-    #[arg(long)]
-    pub units: Option<AccelUnit>,
+    #[command(flatten)]
+    pub read: ReadArgs,
     /// Per-record plots in plots/: <record>.tripartite.svg, <record>.spectra.svg,
     /// <record>.tripartite.csv. png writes PNGs instead of SVGs, both writes both, none writes
     /// no plot files.
@@ -161,12 +154,6 @@ fn config(args: &ComputeArgs) -> anyhow::Result<RunConfig> {
         grid::parse_periods(&args.periods).context("--periods")?,
         grid::parse_dampings(&args.damping).context("--damping")?,
     )?;
-    if let Some(dt) = args.dt {
-        anyhow::ensure!(
-            dt > 0.0 && dt.is_finite(),
-            "--dt {dt}: the time step must be a positive number of seconds"
-        );
-    }
     anyhow::ensure!(args.batch >= 1, "--batch 0: give at least 1 file per batch");
     anyhow::ensure!(
         args.angles >= 2 && args.angles.is_multiple_of(2) && args.angles <= MAX_ANGLES,
@@ -183,11 +170,7 @@ fn config(args: &ComputeArgs) -> anyhow::Result<RunConfig> {
         out: args.out.clone(),
         grid,
         response: response_options(args)?,
-        read: ReadOptions {
-            format: args.format,
-            dt_s: args.dt,
-            units: args.units,
-        },
+        read: args.read.options()?,
         length_unit: args.length_unit,
         plots: PlotOptions {
             format: args.plots,

@@ -12,12 +12,12 @@ use quakespec::grid::{self, OscillatorGrid};
 use quakespec::inelastic::cpu::{self, Parallelism};
 use quakespec::inelastic::{Hysteresis, Scan, SpectrumOptions};
 use quakespec::output::{InelasticCsv, WholeFile};
+use quakespec::record::FileOutcome;
 use quakespec::record::inputs::{expand_inputs, read_input};
-use quakespec::record::{FileOutcome, Format, ReadOptions};
 use quakespec::response::Method;
-use quakespec::units::AccelUnit;
 
 use super::Outcome;
+use super::read_args::ReadArgs;
 
 #[derive(Debug, clap::Args)]
 pub struct InelasticArgs {
@@ -57,15 +57,8 @@ pub struct InelasticArgs {
     /// The weakest f̄y the scan reaches (R = 1/floor).
     #[arg(long, default_value_t = 0.01)]
     pub scan_floor: f64,
-    /// Skip format sniffing: peer-at2, cosmos-v2, csmip-v2, smc, knet, text2, text1.
-    #[arg(long)]
-    pub format: Option<Format>,
-    /// Time step (s) of single-column text files.
-    #[arg(long, allow_negative_numbers = true)]
-    pub dt: Option<f64>,
-    /// Units of text files whose header does not state them: g, gal (cm/s2), m/s2, ...
-    #[arg(long)]
-    pub units: Option<AccelUnit>,
+    #[command(flatten)]
+    pub read: ReadArgs,
 }
 
 /// A comma list of numbers ("" is none).
@@ -116,11 +109,7 @@ pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
         strength_reductions: numbers(&args.strength_reduction, "--strength-reduction")?,
     };
     opts.validate()?;
-    let read_opts = ReadOptions {
-        format: args.format,
-        dt_s: args.dt,
-        units: args.units,
-    };
+    let read_opts = args.read.options()?;
     let expanded = expand_inputs(&args.inputs, std::slice::from_ref(&args.out));
     let mut failed = expanded.failures.len();
     for e in &expanded.failures {

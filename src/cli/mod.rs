@@ -9,6 +9,7 @@ mod input;
 mod merge;
 mod modal;
 mod plot;
+mod read_args;
 mod rha;
 mod rsa;
 mod rsa_code;

@@ -10,14 +10,14 @@ use std::path::PathBuf;
 use anyhow::Context;
 use quakespec::output::{RhaCsv, RhaRecordsCsv, RhaSuiteCsv, SvgFile, WholeFile};
 use quakespec::plot::rha::rha_suite_svg;
-use quakespec::record::{Format, ReadOptions};
+
 use quakespec::response::gpu::{GpuBackend, Precision};
 use quakespec::run::collect::read_records;
 use quakespec::structure::rha::{self, CpuHistories, HistoryBackend, RhaModel, RhaSuite};
 use quakespec::structure::{Modes, ReportUnits};
-use quakespec::units::AccelUnit;
 
 use super::Outcome;
+use super::read_args::ReadArgs;
 use super::structure_input::{DampingArgs, StructureInput};
 
 #[derive(Debug, clap::Args)]
@@ -52,15 +52,8 @@ pub struct RhaArgs {
     /// SHADER_F64).
     #[arg(long, default_value = "f32")]
     pub precision: Precision,
-    /// Skip format sniffing: peer-at2, cosmos-v2, csmip-v2, smc, knet, text2, text1.
-    #[arg(long)]
-    pub format: Option<Format>,
-    /// Time step (s) of single-column text files.
-    #[arg(long, allow_negative_numbers = true)]
-    pub dt: Option<f64>,
-    /// Units of text files whose header does not state them: g, gal (cm/s2), m/s2, ...
-    #[arg(long)]
-    pub units: Option<AccelUnit>,
+    #[command(flatten)]
+    pub read: ReadArgs,
 }
 
 pub fn run(args: RhaArgs) -> anyhow::Result<Outcome> {
@@ -83,17 +76,7 @@ pub fn run(args: RhaArgs) -> anyhow::Result<Outcome> {
     let modes = Modes::solve(&structure)?;
     let damping = args.damping.damping()?;
     let model = RhaModel::new(&structure, &modes, &damping)?;
-    if let Some(dt) = args.dt {
-        anyhow::ensure!(
-            dt > 0.0 && dt.is_finite(),
-            "--dt {dt}: the time step must be a positive number of seconds"
-        );
-    }
-    let read = ReadOptions {
-        format: args.format,
-        dt_s: args.dt,
-        units: args.units,
-    };
+    let read = args.read.options()?;
     let collected = read_records(record_paths, std::slice::from_ref(&args.out), &read);
     for n in &collected.notes {
         eprintln!("note: {n}");

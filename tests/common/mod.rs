@@ -17,6 +17,28 @@ use quakespec::response::pairs::{PairBackend, PairInput};
 use quakespec::response::reference::ReferenceBackend;
 use quakespec::response::{Backend, PeakMode, RecordPeaks, ResponseOptions};
 
+/// The quakespec binary, for CLI tests.
+pub fn qs() -> assert_cmd::Command {
+    assert_cmd::Command::cargo_bin("quakespec").unwrap()
+}
+
+/// A CSV's header and rows, read with the csv crate.
+pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let header = r.headers().unwrap().iter().map(String::from).collect();
+    let rows = r
+        .records()
+        .map(|rec| rec.unwrap().iter().map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+/// A CSV field as a number; panics naming it.
+pub fn num(s: &str) -> f64 {
+    s.parse()
+        .unwrap_or_else(|_| panic!("'{s}' is not a number"))
+}
+
 pub fn data(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("data")
