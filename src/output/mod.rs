@@ -64,11 +64,12 @@ pub use tripartite_csv::TripartiteCsv;
 /// An output file could not be written or read.
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
-    #[error("{path}: {source}")]
+    /// The cause is written into the message and not also chained as a `source`: main
+    /// prints the chain (`{:#}`), which would repeat it.
+    #[error("{path}: {cause}")]
     Io {
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     #[error("{path}:{line}: {message}")]
     Parse {
@@ -82,7 +83,7 @@ impl OutputError {
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         OutputError::Io {
             path: path.into(),
-            source,
+            cause: source,
         }
     }
 
