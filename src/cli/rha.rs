@@ -9,7 +9,8 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use quakespec::output::{RhaCsv, RhaRecordsCsv, RhaSuiteCsv, SvgFile, WholeFile};
-use quakespec::plot::rha::rha_suite_svg;
+use quakespec::plot::rha::{ProfileOverlay, ProfileQuantity, rha_suite_svg};
+use quakespec::structure::rsa::{self, Combination, ModeSelection};
 
 use quakespec::response::gpu::{GpuBackend, Precision};
 use quakespec::run::collect::read_records;
@@ -126,8 +127,21 @@ pub fn run(args: RhaArgs) -> anyhow::Result<Outcome> {
         .write(&path)
         .context("writing rha_suite.csv")?;
         written.push(path);
-        // The hook for the RSA of the suite's spectrum: no overlays yet.
-        match rha_suite_svg(&structure, &peaks, &suite, &[]) {
+        // Beside the suite: the RSA (CQC, every mode) of the records' geomean spectrum at
+        // the modes' own periods and damping, what a code analysis would set against it.
+        let ratios = damping.ratios(&modes)?;
+        let spectrum = rsa::suite_spectrum(&records, &modes, &ratios)?;
+        let r = rsa::analyse(&structure, &modes, &ratios, &spectrum, ModeSelection::All)?;
+        let overlays = suite_rsa_overlays(r.combined(Combination::Cqc));
+        let u = ReportUnits::of(structure.mass_unit);
+        println!(
+            "suite: geomean peak base shear {:.6} {f}; RSA (CQC) of the {} {:.6} {f}",
+            suite.base_shear_n.geomean.unwrap_or(f64::NAN) / u.force_n,
+            spectrum.label,
+            r.cqc.base_shear_n / u.force_n,
+            f = u.force
+        );
+        match rha_suite_svg(&structure, &peaks, &suite, &overlays) {
             Some(svg) => {
                 let path = args.out.join("rha_suite.svg");
                 SvgFile(&svg)
@@ -178,4 +192,31 @@ pub fn run(args: RhaArgs) -> anyhow::Result<Outcome> {
     } else {
         Outcome::SomeFailed
     })
+}
+
+/// The RSA profiles drawn beside the suite's: the same four quantities, SI.
+fn suite_rsa_overlays(r: &quakespec::structure::StaticResponse) -> Vec<ProfileOverlay> {
+    let label = "RSA (CQC) of the suite's geomean spectrum".to_string();
+    let mut out = vec![ProfileOverlay {
+        label: label.clone(),
+        quantity: ProfileQuantity::FloorDisplacement,
+        values_si: r.displacement_m.clone(),
+    }];
+    if let Some(st) = &r.storeys {
+        for (quantity, values) in [
+            (ProfileQuantity::DriftRatio, &st.drift_ratio),
+            (ProfileQuantity::StoreyShear, &st.shear_n),
+            (
+                ProfileQuantity::OverturningMoment,
+                &st.overturning_moment_nm,
+            ),
+        ] {
+            out.push(ProfileOverlay {
+                label: label.clone(),
+                quantity,
+                values_si: values.clone(),
+            });
+        }
+    }
+    out
 }

@@ -132,6 +132,9 @@ pub enum RsaError {
         /// The modes that need another, listed: "mode 2 has ξ = 0.0437".
         missing: String,
     },
+    /// A suite's spectrum could not be formed (a record with no response at a period).
+    #[error("the suite's spectrum: {0}")]
+    Suite(String),
 }
 
 /// One mode's contribution to the response, SI.
@@ -387,6 +390,59 @@ pub fn analyse(
         srss,
         cqc,
         abs,
+    })
+}
+
+/// The geometric-mean (median of a lognormal suite) PSA spectrum of `records` at every
+/// period of `modes` and every damping ratio in `damping`, from each record's own elastic
+/// response read at its samples (`--peaks samples`, as `rha` reads the superposed
+/// response): the spectrum whose RSA `rha --suite` draws beside the suite's profiles.
+/// Panics on an empty `records` or a zero-period mode (modes are never rigid).
+pub fn suite_spectrum(
+    records: &[crate::record::Record],
+    modes: &Modes,
+    damping: &[f64],
+) -> Result<ResponseSpectrum, RsaError> {
+    use crate::design::DesignSpectrum;
+    use crate::grid::Oscillator;
+    use crate::response::PeakMode;
+    use crate::response::reference::oscillator_peaks;
+    assert!(!records.is_empty(), "a suite has records");
+    let mut periods_s: Vec<f64> = modes.modes.iter().map(|m| m.period_s).collect();
+    periods_s.sort_by(f64::total_cmp);
+    periods_s.dedup();
+    let mut dampings: Vec<f64> = damping.to_vec();
+    dampings.sort_by(f64::total_cmp);
+    dampings.dedup();
+    let mut curves = Vec::with_capacity(dampings.len());
+    for &xi in &dampings {
+        let psa_g: Vec<f64> = periods_s
+            .iter()
+            .map(|&period_s| {
+                let osc = Oscillator {
+                    period_s,
+                    damping: xi,
+                };
+                let w = std::f64::consts::TAU / period_s;
+                let mean_ln = records
+                    .iter()
+                    .map(|r| {
+                        let sd_m =
+                            oscillator_peaks(osc, r.dt_s, &r.accel_mps2, PeakMode::Samples).sd_m;
+                        (w * w * sd_m / G_MPS2).ln()
+                    })
+                    .sum::<f64>()
+                    / records.len() as f64;
+                mean_ln.exp()
+            })
+            .collect();
+        let curve = DesignSpectrum::new("suite geomean", periods_s.clone(), psa_g)
+            .map_err(|e| RsaError::Suite(e.to_string()))?;
+        curves.push((xi, curve));
+    }
+    Ok(ResponseSpectrum {
+        label: format!("geometric mean of {} records' spectra", records.len()),
+        curves: SpectrumCurves::ByDamping(curves),
     })
 }
 
@@ -766,5 +822,39 @@ mod tests {
             x.storeys.unwrap().drift_m[3],
             2.5 * r.cqc.storeys.as_ref().unwrap().drift_m[3]
         );
+    }
+
+    #[test]
+    fn a_one_storey_suite_rsa_equals_the_geomean_of_its_history_peaks() {
+        // One storey is one SDOF oscillator: its RSA base shear is m·PSA·g, and the suite
+        // spectrum is the geomean of the records' m ω² SD at samples, so it must equal the
+        // geomean of rha's peak base shears, an independent path (modal histories and
+        // superposition, structure::rha).
+        use crate::structure::rha::{self, CpuHistories, RhaModel, RhaSuite};
+        use crate::structure::{ModalDamping, shear_building::shear_building};
+        let s = shear_building(
+            "one".into(),
+            vec!["1".into()],
+            vec![3.0],
+            &[2.0e5],
+            &[5.0e7],
+            MassUnit::Kg,
+        );
+        let modes = Modes::solve(&s).unwrap();
+        let records = crate::bench::mixed_records();
+        let spectrum = suite_spectrum(&records, &modes, &[0.05]).unwrap();
+        let r = analyse(&s, &modes, &[0.05], &spectrum, ModeSelection::All).unwrap();
+        let model = RhaModel::new(&s, &modes, &ModalDamping::Uniform(0.05)).unwrap();
+        let (peaks, _) = rha::analyse(&model, &records, &CpuHistories, 4).unwrap();
+        let suite = RhaSuite::of(&peaks).unwrap();
+        let want = suite.base_shear_n.geomean.unwrap();
+        for c in Combination::ALL {
+            let got = r.combined(c).base_shear_n;
+            assert!(
+                (got / want - 1.0).abs() < 1e-12,
+                "{}: RSA of the suite spectrum {got} N vs geomean of rha peaks {want} N",
+                c.label()
+            );
+        }
     }
 }
