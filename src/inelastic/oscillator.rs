@@ -233,17 +233,38 @@ struct Hardening {
     wd: f64,
 }
 
+/// Terms of the φ series: 20 leave < 0.5^20/20! ≈ 4e-25.
+const PHI_TERMS: usize = 20;
+
+/// 1/m! for m = 0 .. PHI_TERMS + 2, built at compile time by the same products, in the same
+/// order, as (1..=m).product() (so the series is bit for bit what it was when the table
+/// was a closure called in the loop, which cost a third of the inelastic run time,
+/// measured with perf).
+const INV_FACTORIAL: [f64; PHI_TERMS + 3] = {
+    let mut t = [0.0; PHI_TERMS + 3];
+    let mut m = 0;
+    while m < t.len() {
+        let mut f = 1.0;
+        let mut i = 1;
+        while i <= m {
+            f *= i as f64;
+            i += 1;
+        }
+        t[m] = 1.0 / f;
+        m += 1;
+    }
+    t
+};
+
 /// φ1, φ2, φ3 at x ≤ 0 (module docs): a series below |x| = 1/2, else from expm1.
 fn phis(x: f64) -> (f64, f64, f64) {
     if x.abs() < 0.5 {
-        // φ_j(x) = Σ_n xⁿ/(n + j)!, by Horner; 20 terms leave < 0.5^20/20! ≈ 4e-25.
-        const TERMS: usize = 20;
-        let inv_fact = |m: usize| 1.0 / (1..=m).map(|i| i as f64).product::<f64>();
+        // φ_j(x) = Σ_n xⁿ/(n + j)!, by Horner.
         let (mut p1, mut p2, mut p3) = (0.0, 0.0, 0.0);
-        for n in (0..TERMS).rev() {
-            p1 = inv_fact(n + 1) + x * p1;
-            p2 = inv_fact(n + 2) + x * p2;
-            p3 = inv_fact(n + 3) + x * p3;
+        for n in (0..PHI_TERMS).rev() {
+            p1 = INV_FACTORIAL[n + 1] + x * p1;
+            p2 = INV_FACTORIAL[n + 2] + x * p2;
+            p3 = INV_FACTORIAL[n + 3] + x * p3;
         }
         (p1, p2, p3)
     } else {
