@@ -12,9 +12,8 @@ use quakespec::grid::{self, OscillatorGrid};
 use quakespec::inelastic::cpu::{self, Parallelism};
 use quakespec::inelastic::{Hysteresis, Scan, SpectrumOptions};
 use quakespec::output::{InelasticCsv, WholeFile};
-use quakespec::record::FileOutcome;
-use quakespec::record::inputs::{expand_inputs, read_input};
 use quakespec::response::Method;
+use quakespec::run::collect::read_records;
 
 use super::Outcome;
 use super::read_args::ReadArgs;
@@ -110,28 +109,16 @@ pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
     };
     opts.validate()?;
     let read_opts = args.read.options()?;
-    let expanded = expand_inputs(&args.inputs, std::slice::from_ref(&args.out));
-    let mut failed = expanded.failures.len();
-    for e in &expanded.failures {
-        eprintln!("error: {e}");
+    // Read as compute and rha read (the same folders, archives and unique ids).
+    let collected = read_records(&args.inputs, std::slice::from_ref(&args.out), &read_opts);
+    for n in &collected.notes {
+        eprintln!("note: {n}");
     }
-    let mut records = Vec::new();
-    for input in &expanded.files {
-        for src in read_input(input, &read_opts) {
-            match src.outcome {
-                FileOutcome::Records(r) => records.extend(r),
-                FileOutcome::NotRecord { reason } if src.named => {
-                    eprintln!("error: {}: not a record: {reason}", src.source.display());
-                    failed += 1;
-                }
-                FileOutcome::NotRecord { .. } => {}
-                FileOutcome::Failed(e) => {
-                    eprintln!("error: {e}");
-                    failed += 1;
-                }
-            }
-        }
+    for (_, message) in &collected.failures {
+        eprintln!("error: {message}");
     }
+    let failed = collected.failures.len();
+    let records = collected.records;
     if records.is_empty() {
         eprintln!("no records found in the inputs: nothing computed");
         return Ok(if failed > 0 {

@@ -9,9 +9,9 @@ use std::path::PathBuf;
 
 use rayon::prelude::*;
 
-use super::execute::member_name;
-use super::ids::{IdPlan, make_unique};
-use crate::record::{self, FileOutcome, ReadOptions, Record, archive};
+use super::execute::{id_plan, member_name};
+use super::ids::make_unique;
+use crate::record::{self, FileOutcome, ReadOptions, Record};
 
 /// What reading the inputs gave.
 #[derive(Debug, Default)]
@@ -40,19 +40,7 @@ pub fn read_records(inputs: &[PathBuf], exclude: &[PathBuf], opts: &ReadOptions)
             .collect(),
         ..Collected::default()
     };
-    let listed: Vec<Option<Vec<String>>> = expanded
-        .files
-        .par_iter()
-        .map(|f| archive::list_members(&f.path))
-        .collect();
-    let is_archive: Vec<bool> = listed.iter().map(Option::is_some).collect();
-    let plan = IdPlan::new(
-        listed
-            .into_iter()
-            .zip(&expanded.files)
-            .map(|(n, f)| n.unwrap_or_else(|| vec![f.path.to_string_lossy().into_owned()]))
-            .collect(),
-    );
+    let (is_archive, plan) = id_plan(&expanded.files);
     let read: Vec<_> = expanded
         .files
         .par_iter()

@@ -201,19 +201,7 @@ pub fn execute(
     let settings = cfg.settings();
 
     let expanded = record::expand_inputs(&cfg.inputs, std::slice::from_ref(&cfg.out));
-    let listed: Vec<Option<Vec<String>>> = expanded
-        .files
-        .par_iter()
-        .map(|f| archive::list_members(&f.path))
-        .collect();
-    let is_archive: Vec<bool> = listed.iter().map(Option::is_some).collect();
-    let plan = IdPlan::new(
-        listed
-            .into_iter()
-            .zip(&expanded.files)
-            .map(|(n, f)| n.unwrap_or_else(|| vec![f.path.to_string_lossy().into_owned()]))
-            .collect(),
-    );
+    let (is_archive, plan) = id_plan(&expanded.files);
     let digest = digest_paths(
         expanded
             .files
@@ -523,6 +511,25 @@ pub fn execute(
     report.backend_reason = backend.reason();
     report.interrupted = interrupted;
     Ok(report)
+}
+
+/// Which inputs are archives, and the id plan of all of them (an archive's members by
+/// name, any other file by its path), listed in parallel: what `compute` and
+/// [`super::collect`] both name records by.
+pub(crate) fn id_plan(files: &[record::InputFile]) -> (Vec<bool>, IdPlan) {
+    let listed: Vec<Option<Vec<String>>> = files
+        .par_iter()
+        .map(|f| archive::list_members(&f.path))
+        .collect();
+    let is_archive: Vec<bool> = listed.iter().map(Option::is_some).collect();
+    let plan = IdPlan::new(
+        listed
+            .into_iter()
+            .zip(files)
+            .map(|(n, f)| n.unwrap_or_else(|| vec![f.path.to_string_lossy().into_owned()]))
+            .collect(),
+    );
+    (is_archive, plan)
 }
 
 /// A source's name in the id plan: a plain file's path, an archive member's path inside
