@@ -52,7 +52,7 @@
 
 use crate::grid::Oscillator;
 use crate::response::coefficients::{self, Coefficients};
-use crate::response::within_step::{Quantity, WithinStep};
+use crate::response::within_step::{Quantity, Start, WithinStep};
 
 use super::InelasticError;
 
@@ -187,10 +187,40 @@ pub struct Sample {
     pub hysteretic_energy_jpkg: f64,
 }
 
+/// The linear branch a system is on: elastic, or yielding in direction σ = ±1.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Branch {
+pub(crate) enum Branch {
     Elastic,
     Yielding(f64),
+}
+
+/// The state of one system between record steps ([`ExactOscillator::advance`]), so that
+/// many systems can be advanced step by step side by side (the lockstep CPU backend).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lane {
+    pub(crate) u: f64,
+    pub(crate) v: f64,
+    /// u_p, the plastic spring's plastic deformation.
+    pub(crate) up: f64,
+    pub(crate) branch: Branch,
+    /// u_p at the start of the current yielding branch (for the dissipated energy).
+    pub(crate) up_start: f64,
+    /// What has accumulated so far (peak, excursions, energy, splits).
+    pub(crate) r: Response,
+}
+
+impl Lane {
+    /// From rest, elastic.
+    pub fn at_rest() -> Self {
+        Lane {
+            u: 0.0,
+            v: 0.0,
+            up: 0.0,
+            branch: Branch::Elastic,
+            up_start: 0.0,
+            r: Response::default(),
+        }
+    }
 }
 
 /// The state at a time inside a step.
@@ -256,12 +286,23 @@ const INV_FACTORIAL: [f64; PHI_TERMS + 3] = {
     t
 };
 
+/// Series terms enough for φ_j(x) to rounding at |x| below each bound: the first term left
+/// out, |x|ⁿ/(n + 1)!, is below 1e-18 (relative to φ_j ≥ 1/3! there). The split searches of
+/// the EPP plastic branch evaluate φ at x = −c·τ with c·τ mostly below 0.1, where 11 terms
+/// do what 20 did (perf: φ was a sixth of the run).
+const PHI_TERMS_BELOW: [(f64, usize); 4] = [(1e-3, 6), (1e-2, 8), (0.1, 12), (0.5, PHI_TERMS)];
+
 /// φ1, φ2, φ3 at x ≤ 0 (module docs): a series below |x| = 1/2, else from expm1.
 fn phis(x: f64) -> (f64, f64, f64) {
-    if x.abs() < 0.5 {
+    let ax = x.abs();
+    if ax < 0.5 {
+        let terms = PHI_TERMS_BELOW
+            .iter()
+            .find(|&&(bound, _)| ax < bound)
+            .map_or(PHI_TERMS, |&(_, n)| n);
         // φ_j(x) = Σ_n xⁿ/(n + j)!, by Horner.
         let (mut p1, mut p2, mut p3) = (0.0, 0.0, 0.0);
-        for n in (0..PHI_TERMS).rev() {
+        for n in (0..terms).rev() {
             p1 = INV_FACTORIAL[n + 1] + x * p1;
             p2 = INV_FACTORIAL[n + 2] + x * p2;
             p3 = INV_FACTORIAL[n + 3] + x * p3;
@@ -351,14 +392,7 @@ impl ExactOscillator {
         mut events: Option<&mut Vec<Event>>,
         mut history: Option<&mut Vec<Sample>>,
     ) -> Response {
-        let h = self.dt_s;
-        let uy = self.uy;
-        let alpha = self.alpha;
-        let (mut u, mut v, mut up) = (0.0_f64, 0.0_f64, 0.0_f64);
-        let mut branch = Branch::Elastic;
-        let mut r = Response::default();
-        // u_p at the start of the current yielding branch (for the dissipated energy).
-        let mut up_start = 0.0;
+        let mut lane = Lane::at_rest();
         if let Some(hs) = history.as_deref_mut() {
             hs.push(Sample {
                 u_m: 0.0,
@@ -368,193 +402,40 @@ impl ExactOscillator {
             });
         }
         for k in 0..accel_mps2.len().saturating_sub(1) {
-            let (a0, a1) = (accel_mps2[k], accel_mps2[k + 1]);
-            let slope = (a1 - a0) / h;
-            let mut tau = 0.0_f64;
-            let mut switches = 0;
-            loop {
-                match branch {
-                    Branch::Elastic => {
-                        let shift = (1.0 - alpha) * up;
-                        if tau == 0.0 {
-                            // The whole step: the recurrence, then a proof that |u − u_p|
-                            // stayed below u_y inside, or the slow search.
-                            let w0 = u - shift;
-                            let (w1, v1) = crate::response::reference::step(
-                                &self.elastic_a,
-                                &self.elastic_c,
-                                (w0, v),
-                                a0,
-                                a1,
-                            );
-                            let g1 = w1 + shift - up;
-                            let level = uy - alpha * up.abs();
-                            let inside = g1.abs() < uy
-                                && level > 0.0
-                                && (!self.elastic.may_peak_inside(
-                                    Quantity::Displacement,
-                                    (w0, v),
-                                    (w1, v1),
-                                    a0,
-                                    a1,
-                                ) || !self.elastic.exceeds(
-                                    Quantity::Displacement,
-                                    w0,
-                                    v,
-                                    a0,
-                                    a1,
-                                    level,
-                                ));
-                            if inside {
-                                if r.yield_excursions == 0 {
-                                    r.u_max_m =
-                                        self.elastic_peak(r.u_max_m, (w0, v), (w1, v1), a0, a1);
-                                }
-                                (u, v) = (w1 + shift, v1);
-                                break;
-                            }
-                        }
-                        let start = self.state(branch, up, (u, v), a0 + slope * tau, slope, 0.0);
-                        let eval = |t: f64| {
-                            let s = self.state(branch, up, (u, v), a0 + slope * tau, slope, t);
-                            [s.u - up, s.v, s.acc]
-                        };
-                        let found = first_crossing(
-                            &eval,
-                            [start.u - up, start.v, start.acc],
-                            h - tau,
-                            self.pieces(self.elastic_wd, h - tau),
-                            true,
-                            &|g: f64| g.abs() >= uy,
-                            &|g: f64| g.signum() * uy,
-                            ROOT_TOL * h,
-                        );
-                        match found {
-                            Some(t) => {
-                                let s = self.state(branch, up, (u, v), a0 + slope * tau, slope, t);
-                                let g = s.u - up;
-                                let sigma = g.signum();
-                                if let Some(ev) = events.as_deref_mut() {
-                                    ev.push(Event {
-                                        step: k,
-                                        tau_s: tau + t,
-                                        yield_direction: sigma as i8,
-                                        residual_value: g,
-                                        rate: s.v,
-                                    });
-                                }
-                                u = up + sigma * uy;
-                                v = s.v;
-                                tau += t;
-                                branch = Branch::Yielding(sigma);
-                                r.yield_excursions += 1;
-                                r.splits += 1;
-                                up_start = up;
-                            }
-                            None => {
-                                let s = self.state(
-                                    branch,
-                                    up,
-                                    (u, v),
-                                    a0 + slope * tau,
-                                    slope,
-                                    h - tau,
-                                );
-                                if tau == 0.0 && r.yield_excursions == 0 {
-                                    // A whole elastic step before the first yield (u_p = 0).
-                                    r.u_max_m =
-                                        self.elastic_peak(r.u_max_m, (u, v), (s.u, s.v), a0, a1);
-                                }
-                                (u, v) = (s.u, s.v);
-                                break;
-                            }
-                        }
-                    }
-                    Branch::Yielding(sigma) => {
-                        if tau == 0.0
-                            && let Some((u1, v1)) = self.yielding_full_step(sigma, (u, v), a0, a1)
-                        {
-                            (u, v) = (u1, v1);
-                            break;
-                        }
-                        let start = self.state(branch, up, (u, v), a0 + slope * tau, slope, 0.0);
-                        let eval = |t: f64| {
-                            let s = self.state(branch, up, (u, v), a0 + slope * tau, slope, t);
-                            [sigma * s.v, sigma * s.acc, 0.0]
-                        };
-                        let wd = self.hard.as_ref().map_or(0.0, |hd| hd.wd);
-                        let found = first_crossing(
-                            &eval,
-                            [sigma * start.v, sigma * start.acc, 0.0],
-                            h - tau,
-                            self.pieces(wd, h - tau),
-                            false,
-                            &|g: f64| g <= 0.0,
-                            &|_| 0.0,
-                            ROOT_TOL * h,
-                        );
-                        match found {
-                            Some(t) => {
-                                let s = self.state(branch, up, (u, v), a0 + slope * tau, slope, t);
-                                if let Some(ev) = events.as_deref_mut() {
-                                    ev.push(Event {
-                                        step: k,
-                                        tau_s: tau + t,
-                                        yield_direction: 0,
-                                        residual_value: s.v,
-                                        rate: s.acc,
-                                    });
-                                }
-                                u = s.u;
-                                v = 0.0;
-                                up = u - sigma * uy;
-                                r.hysteretic_energy_jpkg +=
-                                    (1.0 - alpha) * self.sys.fy_mps2 * (up - up_start).abs();
-                                r.u_max_m = r.u_max_m.max(u.abs());
-                                tau += t;
-                                branch = Branch::Elastic;
-                                r.splits += 1;
-                            }
-                            None => {
-                                let s = self.state(
-                                    branch,
-                                    up,
-                                    (u, v),
-                                    a0 + slope * tau,
-                                    slope,
-                                    h - tau,
-                                );
-                                (u, v) = (s.u, s.v);
-                                break;
-                            }
-                        }
-                    }
-                }
-                switches += 1;
-                if switches >= MAX_SWITCHES_PER_STEP {
-                    let s = self.state(branch, up, (u, v), a0 + slope * tau, slope, h - tau);
-                    (u, v) = (s.u, s.v);
-                    break;
-                }
-            }
-            if matches!(branch, Branch::Yielding(_)) {
-                // u is monotone while yielding: its ends bound it.
-                r.u_max_m = r.u_max_m.max(u.abs());
-            }
+            self.advance(
+                &mut lane,
+                k,
+                accel_mps2[k],
+                accel_mps2[k + 1],
+                events.as_deref_mut(),
+            );
             if let Some(hs) = history.as_deref_mut() {
-                let e = self.energy_now(branch, u, up_start, &r);
+                let e = self.energy_now(lane.branch, lane.u, lane.up_start, &lane.r);
                 hs.push(Sample {
-                    u_m: u,
-                    u_max_m: r.u_max_m,
-                    yield_excursions: r.yield_excursions,
+                    u_m: lane.u,
+                    u_max_m: lane.r.u_max_m,
+                    yield_excursions: lane.r.yield_excursions,
                     hysteretic_energy_jpkg: e,
                 });
             }
         }
+        self.finish(lane)
+    }
+
+    /// The response once the record has ended in `lane`'s state.
+    pub fn finish(&self, lane: Lane) -> Response {
+        let Lane {
+            u,
+            v,
+            mut up,
+            branch,
+            up_start,
+            mut r,
+        } = lane;
         if let Branch::Yielding(sigma) = branch {
-            let up_end = u - sigma * uy;
+            let up_end = u - sigma * self.uy;
             r.hysteretic_energy_jpkg +=
-                (1.0 - alpha) * self.sys.fy_mps2 * (up_end - up_start).abs();
+                (1.0 - self.alpha) * self.sys.fy_mps2 * (up_end - up_start).abs();
             up = up_end;
         }
         r.u_max_m = r.u_max_m.max(u.abs());
@@ -562,6 +443,270 @@ impl ExactOscillator {
         r.u_end_m = u;
         r.v_end_mps = v;
         r
+    }
+
+    /// Advance `lane` over record step k (samples a0 = a[k], a1 = a[k + 1]): the whole step
+    /// by its branch's recurrence where that is proved to stay in the branch, else split at
+    /// every branch change (module docs). Reporting each change to `events`.
+    #[inline]
+    pub fn advance(
+        &self,
+        lane: &mut Lane,
+        k: usize,
+        a0: f64,
+        a1: f64,
+        events: Option<&mut Vec<Event>>,
+    ) {
+        if !self.whole_step(lane, a0, a1) {
+            self.split_step(lane, k, a0, a1, events);
+        }
+    }
+
+    /// The step taken whole by its branch's recurrence, where that is proved to stay in the
+    /// branch (the same test, on the same arithmetic, as the start of [`Self::split_step`]);
+    /// `false` leaves `lane` as it was. Kept apart from the split search so that the common
+    /// case is a short function (perf: the search's set-up, hoisted into every step, cost
+    /// about half the run before).
+    #[inline(always)]
+    pub(crate) fn whole_step(&self, lane: &mut Lane, a0: f64, a1: f64) -> bool {
+        match lane.branch {
+            Branch::Elastic => {
+                let (uy, alpha, up, v) = (self.uy, self.alpha, lane.up, lane.v);
+                let shift = (1.0 - alpha) * up;
+                let w0 = lane.u - shift;
+                let (w1, v1) = crate::response::reference::step(
+                    &self.elastic_a,
+                    &self.elastic_c,
+                    (w0, v),
+                    a0,
+                    a1,
+                );
+                let g1 = w1 + shift - up;
+                let level = uy - alpha * up.abs();
+                let inside = g1.abs() < uy
+                    && level > 0.0
+                    && (!self.elastic.may_peak_inside(
+                        Quantity::Displacement,
+                        (w0, v),
+                        (w1, v1),
+                        a0,
+                        a1,
+                    ) || !self
+                        .elastic
+                        .exceeds(Quantity::Displacement, w0, v, a0, a1, level));
+                if !inside {
+                    return false;
+                }
+                if lane.r.yield_excursions == 0 {
+                    lane.r.u_max_m = self.elastic_peak(lane.r.u_max_m, (w0, v), (w1, v1), a0, a1);
+                }
+                (lane.u, lane.v) = (w1 + shift, v1);
+                true
+            }
+            Branch::Yielding(sigma) => {
+                match self.yielding_full_step(sigma, (lane.u, lane.v), a0, a1) {
+                    Some((u1, v1)) => {
+                        (lane.u, lane.v) = (u1, v1);
+                        // u is monotone while yielding: its ends bound it.
+                        lane.r.u_max_m = lane.r.u_max_m.max(u1.abs());
+                        true
+                    }
+                    None => false,
+                }
+            }
+        }
+    }
+
+    /// A step that [`Self::whole_step`] could not take whole: searched for branch changes
+    /// and split at each.
+    #[inline(never)]
+    fn split_step(
+        &self,
+        lane: &mut Lane,
+        k: usize,
+        a0: f64,
+        a1: f64,
+        mut events: Option<&mut Vec<Event>>,
+    ) {
+        let h = self.dt_s;
+        let uy = self.uy;
+        let alpha = self.alpha;
+        let Lane {
+            mut u,
+            mut v,
+            mut up,
+            mut branch,
+            mut up_start,
+            mut r,
+        } = *lane;
+        let slope = (a1 - a0) / h;
+        let mut tau = 0.0_f64;
+        let mut switches = 0;
+        loop {
+            match branch {
+                Branch::Elastic => {
+                    let shift = (1.0 - alpha) * up;
+                    if tau == 0.0 {
+                        // The whole step: the recurrence, then a proof that |u − u_p|
+                        // stayed below u_y inside, or the slow search.
+                        let w0 = u - shift;
+                        let (w1, v1) = crate::response::reference::step(
+                            &self.elastic_a,
+                            &self.elastic_c,
+                            (w0, v),
+                            a0,
+                            a1,
+                        );
+                        let g1 = w1 + shift - up;
+                        let level = uy - alpha * up.abs();
+                        let inside = g1.abs() < uy
+                            && level > 0.0
+                            && (!self.elastic.may_peak_inside(
+                                Quantity::Displacement,
+                                (w0, v),
+                                (w1, v1),
+                                a0,
+                                a1,
+                            ) || !self.elastic.exceeds(
+                                Quantity::Displacement,
+                                w0,
+                                v,
+                                a0,
+                                a1,
+                                level,
+                            ));
+                        if inside {
+                            if r.yield_excursions == 0 {
+                                r.u_max_m = self.elastic_peak(r.u_max_m, (w0, v), (w1, v1), a0, a1);
+                            }
+                            (u, v) = (w1 + shift, v1);
+                            break;
+                        }
+                    }
+                    let prep = self.prepare(branch, up, (u, v), a0 + slope * tau, slope);
+                    let start = self.state(&prep, 0.0);
+                    let eval = |t: f64| {
+                        let s = self.state(&prep, t);
+                        [s.u - up, s.v, s.acc]
+                    };
+                    let found = first_crossing(
+                        &eval,
+                        [start.u - up, start.v, start.acc],
+                        h - tau,
+                        self.pieces(self.elastic_wd, h - tau),
+                        true,
+                        &|g: f64| g.abs() >= uy,
+                        &|g: f64| g.signum() * uy,
+                        ROOT_TOL * h,
+                    );
+                    match found {
+                        Some(t) => {
+                            let s = self.state(&prep, t);
+                            let g = s.u - up;
+                            let sigma = g.signum();
+                            if let Some(ev) = events.as_deref_mut() {
+                                ev.push(Event {
+                                    step: k,
+                                    tau_s: tau + t,
+                                    yield_direction: sigma as i8,
+                                    residual_value: g,
+                                    rate: s.v,
+                                });
+                            }
+                            u = up + sigma * uy;
+                            v = s.v;
+                            tau += t;
+                            branch = Branch::Yielding(sigma);
+                            r.yield_excursions += 1;
+                            r.splits += 1;
+                            up_start = up;
+                        }
+                        None => {
+                            let s = self.state(&prep, h - tau);
+                            if tau == 0.0 && r.yield_excursions == 0 {
+                                // A whole elastic step before the first yield (u_p = 0).
+                                r.u_max_m =
+                                    self.elastic_peak(r.u_max_m, (u, v), (s.u, s.v), a0, a1);
+                            }
+                            (u, v) = (s.u, s.v);
+                            break;
+                        }
+                    }
+                }
+                Branch::Yielding(sigma) => {
+                    if tau == 0.0
+                        && let Some((u1, v1)) = self.yielding_full_step(sigma, (u, v), a0, a1)
+                    {
+                        (u, v) = (u1, v1);
+                        break;
+                    }
+                    let prep = self.prepare(branch, up, (u, v), a0 + slope * tau, slope);
+                    let start = self.state(&prep, 0.0);
+                    let eval = |t: f64| {
+                        let s = self.state(&prep, t);
+                        [sigma * s.v, sigma * s.acc, 0.0]
+                    };
+                    let wd = self.hard.as_ref().map_or(0.0, |hd| hd.wd);
+                    let found = first_crossing(
+                        &eval,
+                        [sigma * start.v, sigma * start.acc, 0.0],
+                        h - tau,
+                        self.pieces(wd, h - tau),
+                        false,
+                        &|g: f64| g <= 0.0,
+                        &|_| 0.0,
+                        ROOT_TOL * h,
+                    );
+                    match found {
+                        Some(t) => {
+                            let s = self.state(&prep, t);
+                            if let Some(ev) = events.as_deref_mut() {
+                                ev.push(Event {
+                                    step: k,
+                                    tau_s: tau + t,
+                                    yield_direction: 0,
+                                    residual_value: s.v,
+                                    rate: s.acc,
+                                });
+                            }
+                            u = s.u;
+                            v = 0.0;
+                            up = u - sigma * uy;
+                            r.hysteretic_energy_jpkg +=
+                                (1.0 - alpha) * self.sys.fy_mps2 * (up - up_start).abs();
+                            r.u_max_m = r.u_max_m.max(u.abs());
+                            tau += t;
+                            branch = Branch::Elastic;
+                            r.splits += 1;
+                        }
+                        None => {
+                            let s = self.state(&prep, h - tau);
+                            (u, v) = (s.u, s.v);
+                            break;
+                        }
+                    }
+                }
+            }
+            switches += 1;
+            if switches >= MAX_SWITCHES_PER_STEP {
+                let prep = self.prepare(branch, up, (u, v), a0 + slope * tau, slope);
+                let s = self.state(&prep, h - tau);
+                (u, v) = (s.u, s.v);
+                break;
+            }
+        }
+        if matches!(branch, Branch::Yielding(_)) {
+            // u is monotone while yielding: its ends bound it.
+            r.u_max_m = r.u_max_m.max(u.abs());
+        }
+        *lane = Lane {
+            u,
+            v,
+            up,
+            branch,
+            up_start,
+            r,
+        };
     }
 
     /// The dissipated energy counting the current excursion so far.
@@ -646,52 +791,93 @@ impl ExactOscillator {
         (sigma * v1 > 0.0 && monotone).then_some((u1, v1))
     }
 
-    /// The state at time t after a branch's start (state (u0, v0), input a(t) = a0 + s·t).
-    fn state(
-        &self,
-        branch: Branch,
-        up: f64,
-        (u0, v0): (f64, f64),
-        a0: f64,
-        s: f64,
-        t: f64,
-    ) -> State {
+    /// A branch's start (state (u0, v0), input a(t) = a0 + s·t) prepared for the many
+    /// instants [`Self::state`] is asked for in one search.
+    fn prepare(&self, branch: Branch, up: f64, (u0, v0): (f64, f64), a0: f64, s: f64) -> Prepared {
         let h = self.dt_s;
-        let a_t = a0 + s * t;
-        match branch {
+        let kind = match branch {
             Branch::Elastic => {
                 let d = (1.0 - self.alpha) * up;
-                let (w, v) = self.elastic.state_at(t, u0 - d, v0, a0, a0 + s * h);
+                BranchStart::Elastic {
+                    start: self.elastic.start(u0 - d, v0, a0, a0 + s * h),
+                    d,
+                }
+            }
+            Branch::Yielding(sigma) => match &self.hard {
+                Some(hd) => {
+                    let d = -sigma * (1.0 - self.alpha) * self.uy / self.alpha;
+                    BranchStart::Hardening {
+                        start: hd.within.start(u0 - d, v0, a0, a0 + s * h),
+                        d,
+                    }
+                }
+                None => BranchStart::Plastic {
+                    u0,
+                    v0,
+                    g0: -a0 - sigma * self.sys.fy_mps2,
+                },
+            },
+        };
+        Prepared { kind, a0, s }
+    }
+
+    /// The state at time t after the prepared branch start.
+    fn state(&self, p: &Prepared, t: f64) -> State {
+        let a_t = p.a0 + p.s * t;
+        match p.kind {
+            BranchStart::Elastic { start, d } => {
+                let (w, v) = self.elastic.state_from(&start, t);
                 State {
                     u: w + d,
                     v,
                     acc: -a_t - self.c * v - self.k * w,
                 }
             }
-            Branch::Yielding(sigma) => match &self.hard {
-                Some(hd) => {
-                    let d = -sigma * (1.0 - self.alpha) * self.uy / self.alpha;
-                    let (w, v) = hd.within.state_at(t, u0 - d, v0, a0, a0 + s * h);
-                    State {
-                        u: w + d,
-                        v,
-                        acc: -a_t - self.c * v - self.alpha * self.k * w,
-                    }
+            BranchStart::Hardening { start, d } => {
+                let hd = self
+                    .hard
+                    .as_ref()
+                    .expect("a hardening branch has its solution");
+                let (w, v) = hd.within.state_from(&start, t);
+                State {
+                    u: w + d,
+                    v,
+                    acc: -a_t - self.c * v - self.alpha * self.k * w,
                 }
-                None => {
-                    let g0 = -a0 - sigma * self.sys.fy_mps2;
-                    let (p1, p2, p3) = phis(-self.c * t);
-                    let v = v0 * (-self.c * t).exp() + g0 * t * p1 - s * t * t * p2;
-                    let u = u0 + v0 * t * p1 + g0 * t * t * p2 - s * t * t * t * p3;
-                    State {
-                        u,
-                        v,
-                        acc: g0 - s * t - self.c * v,
-                    }
+            }
+            BranchStart::Plastic { u0, v0, g0 } => {
+                let s = p.s;
+                let x = -self.c * t;
+                let (p1, p2, p3) = phis(x);
+                // e^x = 1 + x·φ1(x): no exp call in the search's inner loop.
+                let v = v0 * (1.0 + x * p1) + g0 * t * p1 - s * t * t * p2;
+                let u = u0 + v0 * t * p1 + g0 * t * t * p2 - s * t * t * t * p3;
+                State {
+                    u,
+                    v,
+                    acc: g0 - s * t - self.c * v,
                 }
-            },
+            }
         }
     }
+}
+
+/// A branch's start as [`ExactOscillator::prepare`] leaves it.
+#[derive(Debug, Clone, Copy)]
+enum BranchStart {
+    /// The elastic branch's within-step start on w = u − d, d = (1 − α)u_p.
+    Elastic { start: Start, d: f64 },
+    /// The hardening branch's on w = u − d, d = −σ(1 − α)u_y/α.
+    Hardening { start: Start, d: f64 },
+    /// The EPP plastic branch: its start and g0 = −a0 − σfy.
+    Plastic { u0: f64, v0: f64, g0: f64 },
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Prepared {
+    kind: BranchStart,
+    a0: f64,
+    s: f64,
 }
 
 /// The first t in (0, len] where `crossed(g(t))`, with g not crossed at 0 (or on the
@@ -735,7 +921,17 @@ fn first_crossing(
         for w in second[..n2].windows(2) {
             let (a, b) = (w[0], w[1]);
             if a.1[1] * b.1[1] < 0.0 {
-                let m = root(&|x| eval(x)[1], a.0, a.1[1], b.0, b.1[1], tol);
+                let m = root_newton(
+                    &|x| {
+                        let e = eval(x);
+                        (e[1], e[2])
+                    },
+                    a.0,
+                    a.1[1],
+                    b.0,
+                    b.1[1],
+                    tol,
+                );
                 cuts[n] = (m, eval(m));
                 n += 1;
             }
@@ -755,12 +951,66 @@ fn first_crossing(
                 if fa == 0.0 || fa * fb > 0.0 {
                     return Some(a.0);
                 }
-                return Some(root(&|x| eval(x)[0] - lv, a.0, fa, b.0, fb, tol));
+                return Some(root_newton(
+                    &|x| {
+                        let e = eval(x);
+                        (e[0] - lv, e[1])
+                    },
+                    a.0,
+                    fa,
+                    b.0,
+                    fb,
+                    tol,
+                ));
             }
         }
         prev = end;
     }
     None
+}
+
+/// A zero of a monotone f in [a, b] (f(a)·f(b) < 0) to `tol`, f' known: Newton's method
+/// kept inside the bracket (Press et al., Numerical Recipes, 3rd ed., §9.4, `rtsafe`): a
+/// Newton step where it stays strictly inside the bracket and at least halves the step
+/// before it, else bisection. It stops once a step is ≤ `tol` (after a Newton step the
+/// error is of the order of that step squared; after a bisection, within the step). On the
+/// split searches this needs 3–4 evaluations where regula falsi needed 8–12 (each a closed-
+/// form state with exp, sin and cos), measured with perf as most of the inelastic run time.
+fn root_newton(f: &dyn Fn(f64) -> (f64, f64), a: f64, fa: f64, b: f64, fb: f64, tol: f64) -> f64 {
+    // lo: the end where f < 0.
+    let (mut lo, mut hi) = if fa < 0.0 { (a, b) } else { (b, a) };
+    let mut x = a - fa * (b - a) / (fb - fa);
+    if !(x > a.min(b) && x < a.max(b)) {
+        x = 0.5 * (a + b);
+    }
+    let mut dx_before = (b - a).abs();
+    let mut dx = dx_before;
+    for _ in 0..200 {
+        let (fx, dfx) = f(x);
+        if fx == 0.0 {
+            return x;
+        }
+        if fx < 0.0 {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let newton = x - fx / dfx;
+        let inside = (newton - lo) * (newton - hi) < 0.0;
+        if !inside || (2.0 * fx).abs() > (dx_before * dfx).abs() {
+            dx_before = dx;
+            dx = 0.5 * (hi - lo);
+            x = lo + dx;
+        } else {
+            dx_before = dx;
+            dx = fx / dfx;
+            x = newton;
+        }
+        if dx.abs() <= tol || (hi - lo).abs() <= tol {
+            return x;
+        }
+    }
+    x
 }
 
 /// A zero of f in [a, b] (f(a)·f(b) < 0) to `tol`: regula falsi in its Illinois form

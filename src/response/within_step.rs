@@ -145,6 +145,14 @@ enum Form {
     Series([f64; SERIES_DERIVATIVES]),
 }
 
+/// A step's start prepared for [`WithinStep::state_from`]: u's derivatives at 0 for the
+/// series form, or the free vibration's start and the particular solution P + Q·τ.
+#[derive(Debug, Clone, Copy)]
+pub enum Start {
+    Series([f64; SERIES_DERIVATIVES]),
+    Closed { y0: (f64, f64), p: f64, q: f64 },
+}
+
 /// f = c_u·u + c_v·u', and its derivatives at the step's start.
 #[derive(Debug, Clone, Copy)]
 struct Target {
@@ -270,18 +278,47 @@ impl WithinStep {
 
     /// The state (u, u') at τ inside the step from (u0, v0) under the line a0 → a1.
     pub fn state_at(&self, tau_s: f64, u0: f64, v0: f64, a0: f64, a1: f64) -> (f64, f64) {
+        self.state_from(&self.start(u0, v0, a0, a1), tau_s)
+    }
+
+    /// What [`WithinStep::state_at`] needs of a step's start, computed once for the many
+    /// instants a root search evaluates (the series form's 25 derivatives were a tenth of
+    /// the inelastic run when recomputed at every instant, measured with perf).
+    pub fn start(&self, u0: f64, v0: f64, a0: f64, a1: f64) -> Start {
         if self.series {
-            let d = self.eval(
-                &self.form(Target { cu: 1.0, cv: 0.0 }, u0, v0, a0, a1),
-                tau_s,
-                None,
-            );
-            return (d[0], d[1]);
+            let Form::Series(d) = self.form(Target { cu: 1.0, cv: 0.0 }, u0, v0, a0, a1) else {
+                unreachable!("series form")
+            };
+            return Start::Series(d);
         }
         let s = (a1 - a0) * self.inv_h_s;
         let (p, q) = self.particular(a0, s);
-        let (y, yp) = Self::apply(&self.phi(tau_s), (u0 - p, v0 - q));
-        (y + p + q * tau_s, yp + q)
+        Start::Closed {
+            y0: (u0 - p, v0 - q),
+            p,
+            q,
+        }
+    }
+
+    /// The state (u, u') at τ from a prepared [`Start`]: the same arithmetic as
+    /// [`WithinStep::state_at`].
+    pub fn state_from(&self, start: &Start, tau_s: f64) -> (f64, f64) {
+        match start {
+            Start::Series(d) => {
+                // f and f' only, by the Horner sums of `eval`.
+                let (mut u, mut v) = (0.0, 0.0);
+                for n in (0..SERIES_TERMS).rev() {
+                    let x = tau_s * INV_N[n + 1];
+                    u = d[n] + u * x;
+                    v = d[n + 1] + v * x;
+                }
+                (u, v)
+            }
+            Start::Closed { y0, p, q } => {
+                let (y, yp) = Self::apply(&self.phi(tau_s), *y0);
+                (y + p + q * tau_s, yp + q)
+            }
+        }
     }
 
     /// P and Q of the particular solution P + Q·τ (module docs).
