@@ -56,6 +56,10 @@ pub struct InelasticArgs {
     /// The weakest f̄y the scan reaches (R = 1/floor).
     #[arg(long, default_value_t = 0.01)]
     pub scan_floor: f64,
+    /// The scan stops at the first strength whose μ is at least this many times the largest
+    /// target ("inf": always down to --scan-floor, to look for every further crossing).
+    #[arg(long, default_value_t = 4.0)]
+    pub scan_stop: f64,
     #[command(flatten)]
     pub read: ReadArgs,
 }
@@ -93,8 +97,11 @@ pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
         ),
     };
     anyhow::ensure!(
-        args.scan_points >= 2 && args.scan_floor > 0.0 && args.scan_floor < 1.0,
-        "--scan-points must be >= 2 and --scan-floor between 0 and 1 (e.g. 0.01)"
+        args.scan_points >= 2
+            && args.scan_floor > 0.0
+            && args.scan_floor < 1.0
+            && args.scan_stop > 1.0,
+        "--scan-points must be >= 2, --scan-floor between 0 and 1 (e.g. 0.01) and --scan-stop above 1 (e.g. 4, or inf)"
     );
     let opts = SpectrumOptions {
         hysteresis,
@@ -103,6 +110,7 @@ pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
         scan: Scan {
             points: args.scan_points,
             floor: args.scan_floor,
+            stop_factor: args.scan_stop,
         },
         ductilities: numbers(&args.ductility, "--ductility")?,
         strength_reductions: numbers(&args.strength_reduction, "--strength-reduction")?,

@@ -10,13 +10,14 @@
 //!
 //! Constant ductility (the strength search): μ(f̄y) = u_max/u_y on the scan grid
 //! f̄y_i = floor^(i/(n−1)), i = 0 … n−1 ([`Scan`]: by default 61 points log-spaced from 1
-//! down to 0.01, a ratio of 0.926 between neighbours), shared by every target. For a
+//! down to 0.01, a ratio of 0.926 between neighbours, stopped at the first point whose μ
+//! is at least 4 times the largest target, `Scan::stop_factor`), shared by every target. For a
 //! target μt the crossings are the neighbours with μ on either side of μt; the one with the
 //! largest strength is refined by bisection on log f̄y, keeping μ ≥ μt at the weaker end
 //! and μ < μt at the stronger, until μ is within [`DUCTILITY_TOL`] of μt (or the bracket
 //! is below 1e-12 relative: μ(f̄y) can jump, and the strength nearest the jump from above
-//! is then reported with the μ it achieves). More than one crossing in the scan sets
-//! `multiple_solutions`. A point is `ill_conditioned` when a local maximum of μ on the
+//! is then reported with the μ it achieves). More than one crossing in the points scanned
+//! sets `multiple_solutions`. A point is `ill_conditioned` when a local maximum of μ on the
 //! scan above the solution's bracket comes within [`NEAR_MISS`] of μt: there a small error
 //! in μ (another integrator, rounding) could make it a crossing and move the largest-
 //! strength solution far.
@@ -46,6 +47,14 @@ pub struct Scan {
     pub points: usize,
     /// The weakest f̄y scanned (R = 1/floor).
     pub floor: f64,
+    /// The scan stops at the first strength whose μ is at least this many times the
+    /// largest target (infinity: always down to the floor). Every target's largest-strength
+    /// bracket lies above that point, so the solutions do not change; what the stop gives
+    /// up is looking for further crossings far below, where μ would have to fall back from
+    /// `stop_factor` times the target to the target as the strength falls further. The
+    /// weak strengths it skips are the expensive ones (μ in the hundreds, a branch change
+    /// every few steps).
+    pub stop_factor: f64,
 }
 
 impl Default for Scan {
@@ -53,6 +62,7 @@ impl Default for Scan {
         Scan {
             points: 61,
             floor: 0.01,
+            stop_factor: 4.0,
         }
     }
 }
@@ -178,13 +188,19 @@ pub fn elastic_peak_m(
                 .u_max_m
         }
         _ => {
-            crate::response::reference::oscillator_peaks(
-                crate::grid::Oscillator { period_s, damping },
-                dt_s,
-                accel_mps2,
-                crate::response::PeakMode::Exact,
-            )
-            .sd_m
+            // The exact-branch integrator itself with a strength no force reaches: every
+            // step is a whole elastic step and its peak is read by the same within-step
+            // solution (`--peaks exact`) as the yielding runs read theirs before the first
+            // yield, so f̄y = 1 reaches u_y exactly once. (The reference spectra's
+            // `oscillator_peaks` gives the same peak to rounding but also reads the velocity
+            // and acceleration peaks: perf put a fifth of the run there.)
+            let sys = System {
+                period_s,
+                damping,
+                hysteresis: Hysteresis::Epp,
+                fy_mps2: f64::INFINITY,
+            };
+            ExactOscillator::new(sys, dt_s).run(accel_mps2).u_max_m
         }
     }
 }
@@ -231,10 +247,19 @@ pub fn oscillator_spectra(
     };
     if !opts.ductilities.is_empty() {
         let strengths = opts.scan.strengths();
-        let scan: Vec<(f64, f64)> = strengths.iter().map(|&f| mu_at(f)).collect();
+        let top = opts.ductilities.iter().fold(1.0_f64, |m, &d| m.max(d));
+        let mut scan: Vec<(f64, f64)> = Vec::with_capacity(strengths.len());
+        for &f in &strengths {
+            let r = mu_at(f);
+            scan.push(r);
+            if r.0 >= opts.scan.stop_factor * top {
+                break;
+            }
+        }
+        let strengths = &strengths[..scan.len()];
         for &target in &opts.ductilities {
             out.ductility
-                .push(search(target, &strengths, &scan, f0, k, &mut mu_at));
+                .push(search(target, strengths, &scan, f0, k, &mut mu_at));
         }
     }
     for &r in &opts.strength_reductions {
