@@ -1,5 +1,8 @@
 //! `quakespec inelastic RECORD... --out DIR`: constant-ductility and constant-strength
-//! spectra of yielding oscillators (docs/INELASTIC.md), written as DIR/inelastic.csv. A
+//! spectra of yielding oscillators (docs/INELASTIC.md), written as DIR/inelastic.csv, a
+//! plot per record (DIR/plots/<stem>.inelastic.svg) and, with two records or more, their
+//! suite statistics beside Newmark–Hall's R–μ–T relation (DIR/inelastic_suite.csv and
+//! .svg). A
 //! subcommand of its own rather than options of `compute`: compute's batching, resume and
 //! GPU selection are built around the elastic backends, and the inelastic search has no
 //! GPU kernel yet.
@@ -11,7 +14,11 @@ use anyhow::Context;
 use quakespec::grid::{self, OscillatorGrid};
 use quakespec::inelastic::cpu::{self, Parallelism};
 use quakespec::inelastic::{Hysteresis, Scan, SpectrumOptions};
-use quakespec::output::{InelasticCsv, WholeFile};
+use quakespec::inelastic::suite::{TcChoice, inelastic_suite, suite_ground_motion, tc_for};
+use quakespec::output::image::write_image;
+use quakespec::output::{InelasticCsv, InelasticSuiteCsv, RunLayout, WholeFile};
+use quakespec::plot::inelastic::{inelastic_suite_svg, record_inelastic_svg};
+use quakespec::plot::{Image, PlotFormat, RecordLabel};
 use quakespec::response::Method;
 use quakespec::run::collect::read_records;
 
@@ -56,6 +63,14 @@ pub struct InelasticArgs {
     /// The weakest f̄y the scan reaches (R = 1/floor).
     #[arg(long, default_value_t = 0.01)]
     pub scan_floor: f64,
+    /// Plots: svg, png, both or none (a plot per record; the suite's with 2+ records).
+    #[arg(long, default_value = "svg")]
+    pub plots: PlotFormat,
+    /// Tc (s) of the Newmark–Hall R–μ–T relation the suite is plotted beside (> 1/8 s).
+    /// Default: the Tc of the Newmark–Hall elastic design spectrum (median factors, at
+    /// each damping) for the suite's geometric-mean PGA and PGV.
+    #[arg(long)]
+    pub tc: Option<f64>,
     #[command(flatten)]
     pub read: ReadArgs,
 }
@@ -131,13 +146,68 @@ pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
     let spectra = cpu::compute(&records, &grid, &opts, Parallelism::Rayon)?;
     let seconds = t.elapsed().as_secs_f64();
     let steps: u64 = spectra.iter().map(|r| r.system_steps()).sum();
-    let path = args.out.join("inelastic.csv");
+    let layout = RunLayout::new(&args.out);
+    let path = layout.inelastic_csv();
     InelasticCsv {
         hysteresis,
         spectra: &spectra,
     }
     .write(&path)
     .context("writing inelastic.csv")?;
+    let mut written = vec![path];
+    let has_ductility = !opts.ductilities.is_empty();
+    if has_ductility && args.plots != PlotFormat::None {
+        for (rec, s) in records.iter().zip(&spectra) {
+            let image = Image::render(
+                record_inelastic_svg(&RecordLabel::from(rec), s, hysteresis),
+                args.plots,
+            )?;
+            written.extend(write_image(
+                &image,
+                layout.inelastic_record_plot(&rec.id, "svg"),
+                layout.inelastic_record_plot(&rec.id, "png"),
+            )?);
+        }
+    }
+    if has_ductility && records.len() >= 2 {
+        let mut suite = inelastic_suite(hysteresis, &spectra);
+        let choice = match args.tc {
+            Some(t) => Some(TcChoice::Given(t)),
+            None => suite_ground_motion(&records)
+                .map(|(pga_g, pgv_mps)| TcChoice::GroundMotion { pga_g, pgv_mps }),
+        };
+        if let Some(TcChoice::GroundMotion { pga_g, pgv_mps }) = choice {
+            println!(
+                "suite median PGA {pga_g:.4} g, PGV {pgv_mps:.4} m/s (Tc of the Newmark-Hall spectrum, median factors)"
+            );
+        }
+        for &d in &grid.dampings {
+            match choice.map(|c| tc_for(c, d)) {
+                Some(Ok(tc)) => {
+                    println!("Newmark-Hall R-mu-T at {d}: Tc = {tc:.4} s");
+                    suite.newmark_hall_tc_s.push((d, tc));
+                }
+                Some(Err(e)) if args.tc.is_some() => return Err(e).context("--tc"),
+                Some(Err(e)) => {
+                    eprintln!("note: damping {d}: no Newmark-Hall R-mu-T comparison: {e}")
+                }
+                None => eprintln!("note: the records are all zeros: no Tc for Newmark-Hall"),
+            }
+        }
+        let csv = layout.inelastic_suite_csv();
+        InelasticSuiteCsv(&suite)
+            .write(&csv)
+            .context("writing inelastic_suite.csv")?;
+        written.push(csv);
+        if args.plots != PlotFormat::None {
+            let image = Image::render(inelastic_suite_svg(&suite), args.plots)?;
+            written.extend(write_image(
+                &image,
+                layout.inelastic_suite_plot("svg"),
+                layout.inelastic_suite_plot("png"),
+            )?);
+        }
+    }
     let flagged: usize = spectra
         .iter()
         .flat_map(|r| &r.oscillators)
@@ -151,7 +221,9 @@ pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
         args.method,
         steps as f64 / seconds.max(1e-9)
     );
-    println!("written to {}", path.display());
+    for p in &written {
+        println!("written {}", p.display());
+    }
     Ok(if failed > 0 {
         Outcome::SomeFailed
     } else {

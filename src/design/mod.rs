@@ -7,6 +7,8 @@
 //! - [`eurocode8`]: EN 1998-1:2004 §3.2.2.2, horizontal elastic spectrum, eq. 3.2–3.6.
 //! - [`newmark_hall`]: Newmark & Hall (1982) elastic design spectrum with their
 //!   amplification factors (as tabulated in Chopra, *Dynamics of Structures*, §6.9).
+//! - [`r_mu_t`]: Newmark & Hall's R–μ–T relation, the strength reduction factor of an
+//!   elastoplastic system against period and ductility (Chopra §7.10, eq. 7.10.2).
 //! - [`target`]: the `period_s,psa_g` file every one of these is written as.
 //!
 //! Between tabulated periods a target is interpolated linearly in ln T – ln PSA (design
@@ -15,6 +17,7 @@
 pub mod asce7;
 pub mod eurocode8;
 pub mod newmark_hall;
+pub mod r_mu_t;
 pub mod target;
 
 use crate::output::OutputError;

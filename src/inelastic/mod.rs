@@ -9,11 +9,14 @@
 //!   the largest strength) and the constant-strength runs, for one oscillator.
 //! - [`cpu`]: the same over records × periods × dampings, serial (the reference) or on
 //!   rayon's pool.
+//! - [`suite`]: statistics of the constant-ductility spectra over a suite of records, and
+//!   the Tc of the Newmark–Hall R–μ–T relation they are compared with.
 
 pub mod cpu;
 pub mod newmark;
 pub mod oscillator;
 pub mod spectrum;
+pub mod suite;
 
 pub use oscillator::{ExactOscillator, Hysteresis, Response, System};
 pub use spectrum::{DuctilityPoint, Scan, SpectrumOptions, StrengthPoint};

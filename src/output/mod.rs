@@ -11,9 +11,8 @@
 //!   [`rsa_csv::RsaModesCsv`], [`rsa_csv::RsaCsv`],
 //!   [`code_csv::CodeCsv`],
 //!   [`rha_csv::RhaCsv`], [`rha_csv::RhaRecordsCsv`], [`rha_csv::RhaSuiteCsv`],
+//!   [`inelastic_csv::InelasticCsv`], [`inelastic_suite_csv::InelasticSuiteCsv`],
 //!   [`run_json::RunJson`], [`image::SvgFile`], [`image::PngFile`].
-//!   [`inelastic_csv::InelasticCsv`], [`run_json::RunJson`], [`image::SvgFile`],
-//!   [`image::PngFile`].
 //!
 //! Either way the file is written to a temporary file in the destination folder and
 //! renamed into place ([`atomic`]), so a crash or a failed record never leaves a
@@ -26,6 +25,7 @@ pub mod code_csv;
 pub mod csv_read;
 pub mod image;
 pub mod inelastic_csv;
+pub mod inelastic_suite_csv;
 pub mod layout;
 pub mod modes_csv;
 pub mod pair_plot_files;
@@ -48,6 +48,7 @@ use std::path::{Path, PathBuf};
 pub use code_csv::CodeCsv;
 pub use image::{PngFile, RecordPlotFiles, SvgFile};
 pub use inelastic_csv::InelasticCsv;
+pub use inelastic_suite_csv::InelasticSuiteCsv;
 pub use layout::{PairFile, RecordFile, RunLayout, record_stem};
 pub use modes_csv::{ModeShapesCsv, ModesCsv};
 pub use problems_csv::{ProblemStatus, ProblemsCsvWriter};

@@ -11,8 +11,11 @@
 //! - [`modes::mode_shapes_svg`]: what `quakespec modal` draws.
 //! - [`rsa::rsa_profile_svg`]: what `quakespec rsa` draws.
 //! - [`rha::rha_suite_svg`]: what `quakespec rha --suite` draws.
+//! - [`inelastic::record_inelastic_svg`], [`inelastic::inelastic_suite_svg`]: what
+//!   `quakespec inelastic` draws per record and per suite.
 
 pub mod chart;
+pub mod inelastic;
 pub mod modes;
 pub mod pairs;
 pub mod png;
