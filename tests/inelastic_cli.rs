@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{num, qs, read_csv};
+use common::{data, num, qs, read, read_csv};
 
 use std::path::{Path, PathBuf};
 
@@ -54,6 +54,16 @@ fn elcentro_end_to_end() {
         ]
     );
     assert_eq!(rows.len(), 2 * (3 + 2));
+    // A plot per record, Ay/g and Ry panels, a curve per target μ (all reached here: one
+    // unbroken polyline each); one record makes no suite.
+    let svg = std::fs::read_to_string(out.join("plots/elcentro_chopra.inelastic.svg")).unwrap();
+    quakespec::plot::png::parse_svg(&svg).unwrap();
+    assert!(
+        rows.iter().all(|r| !r[5].is_empty()),
+        "every target reached"
+    );
+    assert_eq!(svg.matches("<polyline").count(), 2 * 3, "2 panels x 3 μ");
+    assert!(!out.join("inelastic_suite.csv").exists());
     let rec = match record::read_file(&elcentro(), &ReadOptions::default()) {
         FileOutcome::Records(mut r) => r.remove(0),
         other => panic!("{other:?}"),
@@ -111,4 +121,188 @@ fn refuses_a_ductility_below_one_and_an_unknown_hysteresis() {
         .assert()
         .failure()
         .stderr(predicate::str::contains("unknown hysteresis 'trilinear'"));
+}
+
+/// Two short sample records (El Centro as Chopra gives it, 31 s, and PEER RSN1690, 20 s).
+fn two_records() -> [PathBuf; 2] {
+    [
+        elcentro(),
+        data("records/peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2"),
+    ]
+}
+
+/// With two records: a plot each, inelastic_suite.csv whose statistics are those of the
+/// per-record Ry and Ay/g in inelastic.csv (geomean = exp(mean ln), σ_ln with n − 1,
+/// type-7 p16/p84, recomputed here from the CSV's round-trip digits: to 1e-12 relative,
+/// the difference being summation order), the Newmark–Hall R–μ–T relation at the given
+/// Tc = 0.6 s by hand, and the suite plot with a median and a relation curve per μ.
+#[test]
+fn suite_of_two_records_beside_newmark_hall() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    qs().arg("inelastic")
+        .args(two_records())
+        .arg("--out")
+        .arg(&out)
+        .args(["--periods", "0.5,1", "--ductility", "1,2,4", "--tc", "0.6"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("Tc = 0.6000 s"));
+    let (_, per_record) = read_csv(&out.join("inelastic.csv"));
+    assert_eq!(per_record.len(), 2 * 2 * 3);
+    assert!(
+        per_record.iter().all(|r| !r[5].is_empty()),
+        "every target reached"
+    );
+    for stem in ["elcentro_chopra", "RSN1690_NORTH151_SYL090-hor1"] {
+        let svg = std::fs::read_to_string(out.join(format!("plots/{stem}.inelastic.svg")))
+            .unwrap_or_else(|e| panic!("{stem}: {e}"));
+        quakespec::plot::png::parse_svg(&svg).unwrap();
+        assert_eq!(
+            svg.matches("<polyline").count(),
+            2 * 3,
+            "{stem}: 2 panels x 3 μ"
+        );
+    }
+    let svg = std::fs::read_to_string(out.join("inelastic_suite.svg")).unwrap();
+    quakespec::plot::png::parse_svg(&svg).unwrap();
+    assert_eq!(
+        svg.matches("<polyline").count(),
+        2 * 3,
+        "median and relation x 3 μ"
+    );
+
+    let (header, rows) = read_csv(&out.join("inelastic_suite.csv"));
+    assert_eq!(
+        header,
+        quakespec::output::inelastic_suite_csv::INELASTIC_SUITE_COLUMNS
+    );
+    assert_eq!(rows.len(), 2 * 3 * 2, "periods x μ x (r_y, ay_g)");
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let close = |what: String, got: f64, want: f64| {
+        assert!(
+            (got - want).abs() <= 1e-12 * want.abs(),
+            "{what}: suite {got}, from inelastic.csv {want}"
+        );
+    };
+    // (period, μ) → Newmark–Hall Ry at Tc = 0.6 s: μ = 2 at 0.5 s is on the plateau √3
+    // (Tc' = 0.6·√3/2 = 0.520 s); μ = 4 at 0.5 s on the line 4·0.5/0.6 (Tc' = 0.397 s);
+    // at 1 s > Tc, μ.
+    let relation = |t: f64, mu: f64| match (t, mu) {
+        (_, 1.0) => 1.0,
+        (0.5, 2.0) => 3.0_f64.sqrt(),
+        (0.5, 4.0) => 4.0 * 0.5 / 0.6,
+        (1.0, m) => m,
+        other => panic!("{other:?}"),
+    };
+    for row in &rows {
+        let (t, mu, measure) = (num(&row[2]), num(&row[3]), row[4].as_str());
+        let what = |s: &str| format!("T = {t} s, μ = {mu}, {measure} {s}");
+        assert_eq!((row[0].as_str(), num(&row[1])), ("epp", 0.05));
+        assert_eq!(
+            (row[col("records")].as_str(), row[col("reached")].as_str()),
+            ("2", "2")
+        );
+        let k = match measure {
+            "r_y" => 6,
+            "ay_g" => 7,
+            other => panic!("measure {other}"),
+        };
+        let mut v: Vec<f64> = per_record
+            .iter()
+            .filter(|r| num(&r[3]) == t && num(&r[4]) == mu)
+            .map(|r| num(&r[k]))
+            .collect();
+        assert_eq!(v.len(), 2, "{}", what("records"));
+        v.sort_by(f64::total_cmp);
+        let ln: Vec<f64> = v.iter().map(|x| x.ln()).collect();
+        close(
+            what("geomean"),
+            num(&row[col("geomean")]),
+            ((ln[0] + ln[1]) / 2.0).exp(),
+        );
+        let sigma = num(&row[col("sigma_ln")]);
+        let want_sigma = (ln[1] - ln[0]).abs() / 2.0_f64.sqrt();
+        assert!(
+            (sigma - want_sigma).abs() <= 1e-12,
+            "{}: {sigma} vs {want_sigma}",
+            what("σ_ln")
+        );
+        close(
+            what("p16"),
+            num(&row[col("p16")]),
+            v[0] + 0.16 * (v[1] - v[0]),
+        );
+        close(
+            what("p84"),
+            num(&row[col("p84")]),
+            v[0] + 0.84 * (v[1] - v[0]),
+        );
+        close(what("mean"), num(&row[col("mean")]), (v[0] + v[1]) / 2.0);
+        if measure == "r_y" {
+            assert_eq!(num(&row[col("newmark_hall_tc_s")]), 0.6);
+            close(
+                what("Newmark-Hall"),
+                num(&row[col("newmark_hall_r_y")]),
+                relation(t, mu),
+            );
+        } else {
+            assert!(row[col("newmark_hall_r_y")].is_empty());
+        }
+    }
+}
+
+/// Without --tc, Tc is the Newmark–Hall spectrum's (median factors at 5 %) for the
+/// records' geometric-mean PGA and PGV, recomputed here from the records:
+/// 2π·αV·PGV/(αA·PGA), αA = 3.21 − 0.68 ln 5, αV = 2.31 − 0.41 ln 5 (Chopra Table 6.9.1).
+/// --plots none writes no plot.
+#[test]
+fn default_tc_is_the_suites_newmark_hall_corner() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    qs().arg("inelastic")
+        .args(two_records())
+        .arg("--out")
+        .arg(&out)
+        .args(["--periods", "1", "--ductility", "2", "--plots", "none"])
+        .assert()
+        .success();
+    let recs: Vec<_> = [
+        "records/csv/elcentro_chopra.csv",
+        "records/peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2",
+    ]
+    .iter()
+    .flat_map(|p| read(p))
+    .collect();
+    let geomean = |v: Vec<f64>| (v.iter().map(|x| x.ln()).sum::<f64>() / v.len() as f64).exp();
+    let pga = geomean(recs.iter().map(|r| r.pga_mps2()).collect());
+    let pgv = geomean(
+        recs.iter()
+            .map(|r| quakespec::record::ground::ground_peaks(&r.accel_mps2, r.dt_s).0)
+            .collect(),
+    );
+    let l5 = 5.0_f64.ln();
+    let tc = 2.0 * std::f64::consts::PI * (2.31 - 0.41 * l5) * pgv / ((3.21 - 0.68 * l5) * pga);
+    let (header, rows) = read_csv(&out.join("inelastic_suite.csv"));
+    let k = header
+        .iter()
+        .position(|h| h == "newmark_hall_tc_s")
+        .unwrap();
+    let got = num(&rows[0][k]);
+    assert!((got - tc).abs() <= 1e-12 * tc, "Tc {got} vs {tc} by hand");
+    assert!(!out.join("plots").exists() && !out.join("inelastic_suite.svg").exists());
+}
+
+#[test]
+fn refuses_a_tc_below_tb_before_computing() {
+    let dir = tempfile::tempdir().unwrap();
+    qs().arg("inelastic")
+        .args(two_records())
+        .arg("--out")
+        .arg(dir.path())
+        .args(["--tc", "0.1"])
+        .assert()
+        .failure()
+        .stderr(predicate::str::contains("--tc 0.1"));
+    assert!(!dir.path().join("inelastic.csv").exists());
 }

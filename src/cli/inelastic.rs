@@ -13,8 +13,8 @@ use std::time::Instant;
 use anyhow::Context;
 use quakespec::grid::{self, OscillatorGrid};
 use quakespec::inelastic::cpu::{self, Parallelism};
-use quakespec::inelastic::{Hysteresis, Scan, SpectrumOptions};
 use quakespec::inelastic::suite::{TcChoice, inelastic_suite, suite_ground_motion, tc_for};
+use quakespec::inelastic::{Hysteresis, Scan, SpectrumOptions};
 use quakespec::output::image::write_image;
 use quakespec::output::{InelasticCsv, InelasticSuiteCsv, RunLayout, WholeFile};
 use quakespec::plot::inelastic::{inelastic_suite_svg, record_inelastic_svg};
@@ -123,6 +123,10 @@ pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
         strength_reductions: numbers(&args.strength_reduction, "--strength-reduction")?,
     };
     opts.validate()?;
+    if let Some(t) = args.tc {
+        // Refused before the (slow) search, not after it.
+        tc_for(TcChoice::Given(t), f64::NAN).context("--tc")?;
+    }
     let read_opts = args.read.options()?;
     // Read as compute and rha read (the same folders, archives and unique ids).
     let collected = read_records(&args.inputs, std::slice::from_ref(&args.out), &read_opts);

@@ -56,12 +56,7 @@ pub fn newmark_hall_ry(ductility: f64, period_s: f64, tc_s: f64) -> f64 {
 /// to Tb where it would fall below it). What a plot samples so the kinks are drawn
 /// exactly.
 pub fn newmark_hall_corners_s(ductility: f64, tc_s: f64) -> [f64; 4] {
-    [
-        TA_S,
-        TB_S,
-        tc_prime_s(ductility, tc_s).max(TB_S),
-        tc_s,
-    ]
+    [TA_S, TB_S, tc_prime_s(ductility, tc_s).max(TB_S), tc_s]
 }
 
 /// Tc, s, of the Newmark–Hall elastic design spectrum with the given peak ground
@@ -136,7 +131,10 @@ mod tests {
             for i in 0..400 {
                 let t = 0.01 * 1.02_f64.powi(i);
                 let r = newmark_hall_ry(mu, t, TC_S);
-                assert!(r >= prev - 1e-15, "μ = {mu}: Ry falls at T = {t}: {prev} -> {r}");
+                assert!(
+                    r >= prev - 1e-15,
+                    "μ = {mu}: Ry falls at T = {t}: {prev} -> {r}"
+                );
                 prev = r;
             }
         }
@@ -164,7 +162,10 @@ mod tests {
         for pga_g in [0.2, 0.5] {
             let pgv = 0.1 * pga_g * G_MPS2;
             let tc = newmark_hall_tc_s(pga_g, pgv, 0.05, Percentile::Median).unwrap();
-            assert!((tc - want).abs() < 1e-12 * want, "PGA {pga_g} g: {tc} vs {want}");
+            assert!(
+                (tc - want).abs() < 1e-12 * want,
+                "PGA {pga_g} g: {tc} vs {want}"
+            );
         }
         assert!(newmark_hall_tc_s(0.5, 0.0, 0.05, Percentile::Median).is_err());
         assert!(newmark_hall_tc_s(0.5, 0.5, 0.0, Percentile::Median).is_err());

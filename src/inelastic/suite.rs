@@ -283,7 +283,12 @@ mod tests {
     fn nobody_reaching_mu_leaves_no_statistics() {
         let spectra = [record("a", 1.0, [(2.0, f64::NAN), (8.0, f64::NAN)])];
         let suite = inelastic_suite(Hysteresis::Epp, &spectra);
-        assert!(suite.rows.iter().all(|r| r.reached() == 0 && r.r_y.is_none()));
+        assert!(
+            suite
+                .rows
+                .iter()
+                .all(|r| r.reached() == 0 && r.r_y.is_none())
+        );
     }
 
     #[test]

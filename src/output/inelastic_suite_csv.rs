@@ -185,7 +185,11 @@ mod tests {
         suite.newmark_hall_tc_s.clear();
         let mut buf = Vec::new();
         InelasticSuiteCsv(&suite).render(&mut buf).unwrap();
-        assert!(String::from_utf8(buf).unwrap().contains("r_y,2,0,,,,,,,,,,\n"));
+        assert!(
+            String::from_utf8(buf)
+                .unwrap()
+                .contains("r_y,2,0,,,,,,,,,,\n")
+        );
     }
 
     #[test]
@@ -198,6 +202,9 @@ mod tests {
         let hostile = l.inelastic_record_plot("../../etc/passwd", "svg");
         assert!(hostile.starts_with("out/plots"), "{}", hostile.display());
         assert_eq!(hostile.components().count(), 3, "{}", hostile.display());
-        assert_eq!(l.inelastic_suite_csv(), PathBuf::from("out/inelastic_suite.csv"));
+        assert_eq!(
+            l.inelastic_suite_csv(),
+            PathBuf::from("out/inelastic_suite.csv")
+        );
     }
 }
