@@ -410,3 +410,64 @@ fn serial_and_rayon_agree_exactly() {
         }
     }
 }
+
+/// The side-by-side backend (`lockstep`, what `Parallelism::Rayon` runs for the exact
+/// method) takes the whole steps the reference takes, on the same numbers, and leaves the
+/// rest to the reference's own step: every spectrum point and every system's response must
+/// be bit for bit the serial reference's, on records of both sampling intervals here
+/// (dt = 0.02 s, where T = 0.05 s spans more than a quarter period per step and every
+/// step goes to the reference, and dt = 0.005 s), both hysteresis laws and three dampings.
+#[test]
+fn side_by_side_equals_the_reference_bit_for_bit() {
+    use quakespec::inelastic::lockstep;
+    let recs = [
+        elcentro(),
+        common::read("records/peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2").remove(0),
+    ];
+    let grid = OscillatorGrid::new(vec![0.05, 0.1, 0.3, 1.0, 3.0], vec![0.0, 0.05, 0.2]).unwrap();
+    for hyst in [Hysteresis::Epp, Hysteresis::Bilinear { alpha: 0.05 }] {
+        let o = opts(Method::Exact, hyst);
+        let a = cpu::compute(&recs, &grid, &o, Parallelism::Serial).unwrap();
+        let b = cpu::compute(&recs, &grid, &o, Parallelism::Rayon).unwrap();
+        for (ra, rb) in a.iter().zip(&b) {
+            for (sa, sb) in ra.oscillators.iter().zip(&rb.oscillators) {
+                assert_eq!(
+                    sa, sb,
+                    "{hyst} record {} T={} s damping {}: serial {sa:?} vs side by side {sb:?}",
+                    ra.record_id, sa.period_s, sa.damping
+                );
+            }
+        }
+        // Responses of systems of mixed periods, dampings and strengths in one group.
+        for rec in &recs {
+            let systems: Vec<ExactOscillator> = grid
+                .oscillators()
+                .zip([1.3, 0.9, 0.5, 0.2, 0.05].iter().cycle())
+                .map(|(osc, &f)| {
+                    let u0 = elastic_peak(rec, osc.period_s, osc.damping);
+                    let fy = f * omega(osc.period_s).powi(2) * u0;
+                    ExactOscillator::new(
+                        System {
+                            period_s: osc.period_s,
+                            damping: osc.damping,
+                            hysteresis: hyst,
+                            fy_mps2: fy,
+                        },
+                        rec.dt_s,
+                    )
+                })
+                .collect();
+            let side = lockstep::run_side_by_side(&systems, &rec.accel_mps2);
+            for (s, r) in systems.iter().zip(side) {
+                let alone = s.run(&rec.accel_mps2);
+                assert_eq!(
+                    alone,
+                    r,
+                    "{hyst} {} {:?}: alone vs side by side",
+                    rec.id,
+                    s.system()
+                );
+            }
+        }
+    }
+}

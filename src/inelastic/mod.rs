@@ -7,12 +7,14 @@
 //!   Dynamics of Structures, 5th ed., §5.7, Table 5.7.2), sub-stepped, for comparison.
 //! - [`spectrum`]: the strength search (a scan of f̄y, then bisection on the bracket with
 //!   the largest strength) and the constant-strength runs, for one oscillator.
+//! - [`lockstep`]: the fast CPU backend: many systems of one record advanced side by side.
 //! - [`cpu`]: the same over records × periods × dampings, serial (the reference) or on
-//!   rayon's pool.
+//!   rayon's pool (side by side).
 //! - [`suite`]: statistics of the constant-ductility spectra over a suite of records, and
 //!   the Tc of the Newmark–Hall R–μ–T relation they are compared with.
 
 pub mod cpu;
+pub mod lockstep;
 pub mod newmark;
 pub mod oscillator;
 pub mod spectrum;

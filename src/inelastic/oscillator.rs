@@ -379,6 +379,28 @@ impl ExactOscillator {
         self.sys
     }
 
+    /// What the side-by-side backend ([`super::lockstep`]) needs to take the whole steps
+    /// [`Self::whole_step`] takes, on the same numbers: the elastic recurrence, the EPP
+    /// plastic branch's full-step terms, and the within-step solution's rates for its
+    /// extremum screen. `simple` is false where that backend must leave every step to
+    /// [`Self::advance`]: a hardening branch (bilinear) or an elastic step longer than a
+    /// quarter of the damped period (the screen then always answers "may peak inside").
+    pub(crate) fn lane_terms(&self) -> LaneTerms {
+        LaneTerms {
+            a: self.elastic_a,
+            b0: self.elastic_c.b0,
+            b1: self.elastic_c.b1,
+            uy: self.uy,
+            alpha: self.alpha,
+            fy: self.sys.fy_mps2,
+            c: self.c,
+            plastic: self.plastic_full,
+            screen: self.elastic.screen_terms(),
+            dt_s: self.dt_s,
+            simple: self.hard.is_none() && self.elastic.pieces() == 1,
+        }
+    }
+
     /// Run over `accel_mps2` (samples at dt) from rest.
     pub fn run(&self, accel_mps2: &[f64]) -> Response {
         self.run_traced(accel_mps2, None, None)
@@ -859,6 +881,40 @@ impl ExactOscillator {
                 }
             }
         }
+    }
+}
+
+/// [`ExactOscillator::lane_terms`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LaneTerms {
+    pub a: [[f64; 2]; 2],
+    pub b0: [f64; 2],
+    pub b1: [f64; 2],
+    pub uy: f64,
+    pub alpha: f64,
+    pub fy: f64,
+    pub c: f64,
+    pub plastic: [f64; 6],
+    pub screen: crate::response::within_step::ScreenTerms,
+    pub dt_s: f64,
+    pub simple: bool,
+}
+
+impl Lane {
+    /// The branch as a number: 0 elastic, σ = ±1 yielding.
+    pub(crate) fn sigma(&self) -> f64 {
+        match self.branch {
+            Branch::Elastic => 0.0,
+            Branch::Yielding(s) => s,
+        }
+    }
+
+    pub(crate) fn set_sigma(&mut self, sigma: f64) {
+        self.branch = if sigma == 0.0 {
+            Branch::Elastic
+        } else {
+            Branch::Yielding(sigma)
+        };
     }
 }
 

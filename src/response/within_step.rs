@@ -114,6 +114,11 @@ pub struct WithinStep {
     phi_at: Vec<[[f64; 2]; 2]>,
     /// Whether f is summed from its Taylor series (ρh ≤ 1) rather than the closed form.
     series: bool,
+    /// Terms of that series [`WithinStep::state_from`] sums: the first left out,
+    /// (ρh)ⁿ/n!, below 1e-19 of the state's scale (22 at ρh = 1, 10 at ρh = 0.06). The
+    /// yielding oscillator's split searches evaluate it in their inner loop, a chain of
+    /// dependent multiply-adds per term.
+    state_terms: usize,
 }
 
 /// Taylor series of C and S/τ for |qτ²| < 1/4: 12 terms leave < 0.25^12/24! ≈ 1e-31.
@@ -143,6 +148,17 @@ const INV_N: [f64; SERIES_TERMS + 1] = {
 enum Form {
     Closed { z0: (f64, f64), l0: f64, l1: f64 },
     Series([f64; SERIES_DERIVATIVES]),
+}
+
+/// [`WithinStep::screen_terms`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ScreenTerms {
+    pub two_xi_omega: f64,
+    pub omega2: f64,
+    pub inv_omega2: f64,
+    pub h_s: f64,
+    pub inv_h_s: f64,
+    pub margin: f64,
 }
 
 /// A step's start prepared for [`WithinStep::state_from`]: u's derivatives at 0 for the
@@ -193,11 +209,23 @@ impl WithinStep {
             r2,
             phi_at: Vec::new(),
             series: false,
+            state_terms: SERIES_TERMS,
         };
         // ρ: |eigenvalue| of the oscillator's generator, ω below critical damping and the
         // fast decay rate above it.
         let rho = if q < 0.0 { -r2 } else { w };
         me.series = rho * h_s <= 1.0;
+        if me.series {
+            let x = rho * h_s;
+            let mut term = 1.0_f64;
+            me.state_terms = (1..=SERIES_TERMS)
+                .find(|&n| {
+                    term *= x / n as f64;
+                    term < 1e-19
+                })
+                .unwrap_or(SERIES_TERMS)
+                .max(2);
+        }
         // Pieces no longer than π/(2ω_d): at most one zero of a free vibration in each.
         let n = if q > 0.0 {
             ((2.0 * h_s * root_q / std::f64::consts::PI).ceil() as usize).max(1)
@@ -224,6 +252,20 @@ impl WithinStep {
     /// Pieces the step is cut into (each at most a quarter of the damped period).
     pub fn pieces(&self) -> usize {
         self.phi_at.len() - 1
+    }
+
+    /// What the displacement screens [`WithinStep::may_peak_inside`] and the energy bound
+    /// of [`WithinStep::exceeds`] compute with, for a copy of them that runs many
+    /// oscillators side by side on the same numbers (the inelastic lockstep backend).
+    pub(crate) fn screen_terms(&self) -> ScreenTerms {
+        ScreenTerms {
+            two_xi_omega: self.two_xi_omega,
+            omega2: self.omega2,
+            inv_omega2: self.inv_omega2,
+            h_s: self.h_s,
+            inv_h_s: self.inv_h_s,
+            margin: MARGIN,
+        }
     }
 
     /// e^{−ξωτ}·C(τ) and e^{−ξωτ}·S(τ) (module docs).
@@ -307,7 +349,7 @@ impl WithinStep {
             Start::Series(d) => {
                 // f and f' only, by the Horner sums of `eval`.
                 let (mut u, mut v) = (0.0, 0.0);
-                for n in (0..SERIES_TERMS).rev() {
+                for n in (0..self.state_terms).rev() {
                     let x = tau_s * INV_N[n + 1];
                     u = d[n] + u * x;
                     v = d[n + 1] + v * x;
