@@ -7,6 +7,8 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use quakespec::grid::{self, OscillatorGrid};
+use quakespec::inelastic::SpectrumOptions;
+use quakespec::inelastic::cpu::Parallelism;
 use quakespec::pairs::PairSpec;
 use quakespec::plot::{Axes, PlotFormat, PlotOptions};
 use quakespec::response::gpu::Precision;
@@ -22,6 +24,7 @@ use quakespec::run::{self, RunConfig, RunEvent, RunReport};
 use quakespec::units::LengthUnit;
 
 use super::Outcome;
+use super::inelastic_args::InelasticOptionArgs;
 use super::read_args::ReadArgs;
 
 #[derive(Debug, clap::Args)]
@@ -89,6 +92,11 @@ pub struct ComputeArgs {
     /// GMRotI50's penalty is taken over the periods up to this, s (Boore et al. 2006: 10 s).
     #[arg(long, default_value_t = 10.0)]
     pub gmroti_tmax: f64,
+    /// Inelastic spectra (inelastic.csv) of every record, as `quakespec inelastic` writes
+    /// them, when --ductility or --strength-reduction is given: on the CPU, at the periods
+    /// above but 0, with --method exact or newmark-average (and --substeps).
+    #[command(flatten)]
+    pub inelastic: InelasticOptionArgs,
     /// Files per batch handed to the backend (a batch also closes at 256 MiB of files).
     /// (1024 records of 8000 samples and 333 oscillators fill an H100's 270,000 threads and
     /// take 65 MB of samples; two batches are in memory at once.)
@@ -165,11 +173,13 @@ fn config(args: &ComputeArgs) -> anyhow::Result<RunConfig> {
         "--gmroti-tmax {}: give the longest period of GMRotI50's penalty in seconds, > 0 (default 10)",
         args.gmroti_tmax
     );
+    let response = response_options(args)?;
     Ok(RunConfig {
+        inelastic: inelastic_options(args, &response, &grid)?,
         inputs: args.inputs.clone(),
         out: args.out.clone(),
         grid,
-        response: response_options(args)?,
+        response,
         read: args.read.options()?,
         length_unit: args.length_unit,
         plots: PlotOptions {
@@ -190,6 +200,42 @@ fn config(args: &ComputeArgs) -> anyhow::Result<RunConfig> {
             weight: BATCH_BYTES,
         },
     })
+}
+
+/// The inelastic stage's options, when a target list is given; its other options given
+/// without one are refused rather than ignored.
+fn inelastic_options(
+    args: &ComputeArgs,
+    response: &ResponseOptions,
+    grid: &OscillatorGrid,
+) -> anyhow::Result<Option<SpectrumOptions>> {
+    let a = &args.inelastic;
+    if !a.targets_given() {
+        let stray = a.tuning_given();
+        anyhow::ensure!(
+            stray.is_empty(),
+            "{} only tune the inelastic spectra: give --ductility or --strength-reduction too",
+            stray.join(", ")
+        );
+        return Ok(None);
+    }
+    anyhow::ensure!(
+        args.method != Method::NewmarkLinear,
+        "--method newmark-linear has no inelastic integrator (the yielding oscillator is \
+         integrated exactly within each linear branch, or by Newmark's average acceleration \
+         with Newton iterations): give --method exact or newmark-average with --ductility \
+         or --strength-reduction"
+    );
+    let substeps = match response.substeps {
+        Substeps::Auto => None,
+        Substeps::Fixed(n) => Some(n),
+    };
+    let opts = a.options(args.method, substeps, "")?;
+    let grid = quakespec::run::inelastic::inelastic_grid(grid).context("--periods")?;
+    // The library's own checks of the grid (dampings in [0, 1)), before any work.
+    quakespec::inelastic::cpu::compute(&[], &grid, &opts, Parallelism::Serial)
+        .context("--damping")?;
+    Ok(Some(opts))
 }
 
 /// The closing line: what was done, how fast, on what, and where peaks were read.
@@ -220,8 +266,18 @@ fn summary(r: &RunReport, peaks: PeakMode) -> String {
     } else {
         String::new()
     };
+    let inelastic = if r.inelastic_system_steps > 0 {
+        format!(
+            "; inelastic spectra: {} system-steps in {:.3} s = {:.3e}/s",
+            r.inelastic_system_steps,
+            r.inelastic_seconds,
+            r.inelastic_system_steps as f64 / r.inelastic_seconds.max(1e-9)
+        )
+    } else {
+        String::new()
+    };
     format!(
-        "{stopped}{} records done{carried}, {} failed, {} not records{pairs}; {} oscillator-steps in {:.3} s = {:.3e} oscillator-steps/s; peaks read: {}; backend {} ({})",
+        "{stopped}{} records done{carried}, {} failed, {} not records{pairs}{inelastic}; {} oscillator-steps in {:.3} s = {:.3e} oscillator-steps/s; peaks read: {}; backend {} ({})",
         r.records(),
         r.failed,
         r.not_records,

@@ -1,8 +1,8 @@
 //! `quakespec inelastic RECORD... --out DIR`: constant-ductility and constant-strength
-//! spectra of yielding oscillators (docs/INELASTIC.md), written as DIR/inelastic.csv. A
-//! subcommand of its own rather than options of `compute`: compute's batching, resume and
-//! GPU selection are built around the elastic backends, and the inelastic search has no
-//! GPU kernel yet.
+//! spectra of yielding oscillators (docs/INELASTIC.md), written as DIR/inelastic.csv.
+//! `compute --ductility/--strength-reduction` writes the same file as a stage of a batch
+//! run (resume, shards); this command reads its records at once and writes that file
+//! alone. The two share their options ([`super::inelastic_args`]).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -10,12 +10,12 @@ use std::time::Instant;
 use anyhow::Context;
 use quakespec::grid::{self, OscillatorGrid};
 use quakespec::inelastic::cpu::{self, Parallelism};
-use quakespec::inelastic::{Hysteresis, Scan, SpectrumOptions};
 use quakespec::output::{InelasticCsv, WholeFile};
 use quakespec::response::Method;
 use quakespec::run::collect::read_records;
 
 use super::Outcome;
+use super::inelastic_args::InelasticOptionArgs;
 use super::read_args::ReadArgs;
 
 #[derive(Debug, clap::Args)]
@@ -33,16 +33,8 @@ pub struct InelasticArgs {
     /// Damping ratios on the initial stiffness, comma list.
     #[arg(long, default_value = "0.05", allow_hyphen_values = true)]
     pub damping: String,
-    /// Target ductilities μ >= 1 of the constant-ductility rows, comma list ("" for none).
-    #[arg(long, default_value = "1,1.5,2,4,6,8")]
-    pub ductility: String,
-    /// Strength reduction factors R = f0/fy of the constant-strength rows, comma list.
-    #[arg(long, default_value = "")]
-    pub strength_reduction: String,
-    /// epp (elastic-perfectly-plastic) or bilinear:ALPHA (kinematic hardening, post-yield
-    /// stiffness ALPHA·k).
-    #[arg(long, default_value = "epp")]
-    pub hysteresis: String,
+    #[command(flatten)]
+    pub spectra: InelasticOptionArgs,
     /// exact (exact within each linear branch, the step split at yield and unloading) or
     /// newmark-average (Newton iterations, sub-stepped; peaks at the sub-steps).
     #[arg(long, default_value = "exact")]
@@ -50,27 +42,12 @@ pub struct InelasticArgs {
     /// Newmark sub-steps per record step: auto (h <= T/100 and dt/4) or a number.
     #[arg(long, default_value = "auto")]
     pub substeps: String,
-    /// Points of the strength scan, log-spaced from f̄y = 1 down to --scan-floor.
-    #[arg(long, default_value_t = 61)]
-    pub scan_points: usize,
-    /// The weakest f̄y the scan reaches (R = 1/floor).
-    #[arg(long, default_value_t = 0.01)]
-    pub scan_floor: f64,
     #[command(flatten)]
     pub read: ReadArgs,
 }
 
-/// A comma list of numbers ("" is none).
-fn numbers(spec: &str, flag: &str) -> anyhow::Result<Vec<f64>> {
-    spec.split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-        .map(|s| {
-            s.parse::<f64>()
-                .with_context(|| format!("{flag}: '{s}' is not a number"))
-        })
-        .collect()
-}
+/// `--ductility` when not given.
+const DEFAULT_DUCTILITIES: &str = "1,1.5,2,4,6,8";
 
 pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
     let mut periods = grid::parse_periods(&args.periods).context("--periods")?;
@@ -82,7 +59,6 @@ pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
         grid::parse_dampings(&args.damping).context("--damping")?,
     )
     .context("--periods/--damping")?;
-    let hysteresis: Hysteresis = args.hysteresis.parse().context("--hysteresis")?;
     let substeps = match args.substeps.trim() {
         "auto" => None,
         s => Some(
@@ -92,22 +68,10 @@ pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
                 .with_context(|| format!("--substeps '{s}': use auto or a whole number >= 1"))?,
         ),
     };
-    anyhow::ensure!(
-        args.scan_points >= 2 && args.scan_floor > 0.0 && args.scan_floor < 1.0,
-        "--scan-points must be >= 2 and --scan-floor between 0 and 1 (e.g. 0.01)"
-    );
-    let opts = SpectrumOptions {
-        hysteresis,
-        method: args.method,
-        substeps,
-        scan: Scan {
-            points: args.scan_points,
-            floor: args.scan_floor,
-        },
-        ductilities: numbers(&args.ductility, "--ductility")?,
-        strength_reductions: numbers(&args.strength_reduction, "--strength-reduction")?,
-    };
-    opts.validate()?;
+    let opts = args
+        .spectra
+        .options(args.method, substeps, DEFAULT_DUCTILITIES)?;
+    let hysteresis = opts.hysteresis;
     let read_opts = args.read.options()?;
     // Read as compute and rha read (the same folders, archives and unique ids).
     let collected = read_records(&args.inputs, std::slice::from_ref(&args.out), &read_opts);

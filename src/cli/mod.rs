@@ -5,6 +5,7 @@ mod bench;
 mod compute;
 mod design;
 mod inelastic;
+mod inelastic_args;
 mod input;
 mod merge;
 mod modal;

@@ -8,7 +8,10 @@
 //! fy_norm = fy/f0 (f0 the elastic peak force), r_y = 1/fy_norm, ay_g = fy/(m·g) the yield
 //! pseudo-acceleration, uy_m = fy/k, um_m the peak |u|, ductility = um/uy achieved.
 
-use super::{WholeFile, csv_writer, fmt_f64};
+use std::path::Path;
+
+use super::atomic::AtomicFile;
+use super::{OutputError, WholeFile, csv_writer, fmt_f64};
 use crate::inelastic::Hysteresis;
 use crate::inelastic::cpu::RecordSpectra;
 use crate::units::G_MPS2;
@@ -50,48 +53,95 @@ impl WholeFile for InelasticCsv<'_> {
     fn render(&self, buf: &mut Vec<u8>) -> Result<(), csv::Error> {
         let mut w = csv_writer(buf);
         w.write_record(INELASTIC_COLUMNS)?;
-        let hyst = self.hysteresis.name();
         for rec in self.spectra {
-            for osc in &rec.oscillators {
-                let head = [
-                    rec.record_id.clone(),
-                    hyst.clone(),
-                    fmt_f64(osc.damping),
-                    fmt_f64(osc.period_s),
-                ];
-                for p in &osc.ductility {
-                    let mut row = head.to_vec();
-                    row.extend([
-                        fmt_f64(p.target_ductility),
-                        num(p.fy_norm),
-                        num(1.0 / p.fy_norm),
-                        num(p.fy_mps2 / G_MPS2),
-                        num(p.uy_m),
-                        num(p.um_m),
-                        num(p.ductility),
-                        p.multiple_solutions.to_string(),
-                        String::new(),
-                    ]);
-                    w.write_record(&row)?;
-                }
-                for p in &osc.strength {
-                    let mut row = head.to_vec();
-                    row.extend([
-                        String::new(),
-                        num(p.fy_norm),
-                        num(1.0 / p.fy_norm),
-                        num(p.fy_mps2 / G_MPS2),
-                        num(p.uy_m),
-                        num(p.um_m),
-                        num(p.ductility),
-                        String::new(),
-                        fmt_f64(p.strength_reduction),
-                    ]);
-                    w.write_record(&row)?;
-                }
-            }
+            write_record_rows(&mut w, self.hysteresis, rec)?;
         }
         w.flush()?;
         Ok(())
+    }
+}
+
+/// One record's rows: per oscillator, its constant-ductility rows then its
+/// constant-strength rows. The one place rows are formatted, so the streamed file
+/// (`compute`) and the whole one (`inelastic`) agree to the byte.
+fn write_record_rows<W: std::io::Write>(
+    w: &mut csv::Writer<W>,
+    hysteresis: Hysteresis,
+    rec: &RecordSpectra,
+) -> Result<(), csv::Error> {
+    let hyst = hysteresis.name();
+    for osc in &rec.oscillators {
+        let head = [
+            rec.record_id.clone(),
+            hyst.clone(),
+            fmt_f64(osc.damping),
+            fmt_f64(osc.period_s),
+        ];
+        for p in &osc.ductility {
+            let mut row = head.to_vec();
+            row.extend([
+                fmt_f64(p.target_ductility),
+                num(p.fy_norm),
+                num(1.0 / p.fy_norm),
+                num(p.fy_mps2 / G_MPS2),
+                num(p.uy_m),
+                num(p.um_m),
+                num(p.ductility),
+                p.multiple_solutions.to_string(),
+                String::new(),
+            ]);
+            w.write_record(&row)?;
+        }
+        for p in &osc.strength {
+            let mut row = head.to_vec();
+            row.extend([
+                String::new(),
+                num(p.fy_norm),
+                num(1.0 / p.fy_norm),
+                num(p.fy_mps2 / G_MPS2),
+                num(p.uy_m),
+                num(p.um_m),
+                num(p.ductility),
+                String::new(),
+                fmt_f64(p.strength_reduction),
+            ]);
+            w.write_record(&row)?;
+        }
+    }
+    Ok(())
+}
+
+/// `inelastic.csv` streamed record by record (`compute`'s inelastic stage, `merge`): a
+/// temporary file renamed into place by [`finish`](Self::finish), as the other tidy files
+/// of a run are; dropped unfinished, it leaves no file.
+pub struct InelasticCsvWriter {
+    csv: csv::Writer<AtomicFile>,
+}
+
+impl InelasticCsvWriter {
+    pub fn create(path: &Path) -> Result<Self, OutputError> {
+        Ok(InelasticCsvWriter {
+            csv: super::create_csv(path, INELASTIC_COLUMNS)?,
+        })
+    }
+
+    /// Append a record's rows, computed with `hysteresis`.
+    pub fn write_record(
+        &mut self,
+        hysteresis: Hysteresis,
+        spectra: &RecordSpectra,
+    ) -> Result<(), OutputError> {
+        write_record_rows(&mut self.csv, hysteresis, spectra)
+            .map_err(|e| OutputError::csv(self.csv.get_ref().path(), e))
+    }
+
+    /// Append rows as another run wrote them (resume, merge), byte for byte.
+    pub fn write_raw(&mut self, rows: &[csv::ByteRecord]) -> Result<(), OutputError> {
+        super::write_raw(&mut self.csv, rows)
+    }
+
+    /// Flush, sync and rename into place.
+    pub fn finish(self) -> Result<(), OutputError> {
+        super::commit_csv(self.csv)
     }
 }

@@ -3,6 +3,7 @@
 //! ```text
 //! OUT/spectra.csv  records.csv  problems.csv  run.json
 //!     suite.csv  suite.svg                                  run-level files, fixed names
+//!     rotd.csv  pairs.csv  inelastic.csv                    (pairs; --ductility/--strength-reduction)
 //! OUT/records/<stem>.csv                                    a record's spectra
 //! OUT/plots/<stem>.tripartite.{svg,png,csv}                 its tripartite plot and data
 //! OUT/plots/<stem>.spectra.{svg,png}                        its PSA plot
@@ -163,6 +164,13 @@ impl RunLayout {
     /// `pairs.csv`: a row per (pair, damping): the GMRotI50 angle, PGA and PGV RotD.
     pub fn pairs_csv(&self) -> PathBuf {
         self.root.join("pairs.csv")
+    }
+
+    /// `inelastic.csv`: the constant-ductility and constant-strength spectra, a row per
+    /// (record, damping, period, μ or R) (`compute --ductility/--strength-reduction`,
+    /// `inelastic`).
+    pub fn inelastic_csv(&self) -> PathBuf {
+        self.root.join("inelastic.csv")
     }
 
     pub fn suite_csv(&self) -> PathBuf {

@@ -47,7 +47,7 @@ use std::path::{Path, PathBuf};
 
 pub use code_csv::CodeCsv;
 pub use image::{PngFile, RecordPlotFiles, SvgFile};
-pub use inelastic_csv::InelasticCsv;
+pub use inelastic_csv::{InelasticCsv, InelasticCsvWriter};
 pub use layout::{PairFile, RecordFile, RunLayout, record_stem};
 pub use modes_csv::{ModeShapesCsv, ModesCsv};
 pub use problems_csv::{ProblemStatus, ProblemsCsvWriter};

@@ -4,7 +4,8 @@
 //! run ([`IdPlan`]) -> this shard's inputs -> what an interrupted run already finished
 //! (`--resume`) -> read ahead in batches ([`ReadAhead`]) -> integrate each batch
 //! ([`compute_isolated`]) -> per-record files and plots in parallel, then the tidy files in
-//! input order -> run.json.
+//! input order; the pair stage ([`super::pairs`]) and the inelastic stage
+//! ([`super::inelastic`]) on the same batch -> run.json.
 //!
 //! Every input ends up counted once: computed, carried over from the interrupted run,
 //! failed (reported, listed in problems.csv, exit code 1) or not a record (found in a
@@ -18,13 +19,17 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::ids::{IdPlan, make_unique};
+use super::inelastic::{InelasticStage, PERIOD_ZERO_NOTE};
 use super::interrupt::Interrupt;
-use super::manifest::{Manifest, Settings, Status, Written, WrittenPair, digest_paths};
+use super::manifest::{
+    InelasticSettings, Manifest, Settings, Status, Written, WrittenPair, digest_paths,
+};
 use super::pairs::{PairStage, PairsConfig, PairsReport};
 use super::rows::RecordRows;
 use super::shard::{self, Shard};
 use super::suite::{SuiteBuilder, SuiteOutputError};
 use crate::grid::OscillatorGrid;
+use crate::inelastic::{InelasticError, SpectrumOptions};
 use crate::output::{
     OutputError, ProblemStatus, ProblemsCsvWriter, RecordCsv, RecordFile, RecordPlotFiles,
     RecordsCsvWriter, RunJson, RunLayout, SpectraCsvWriter, SpectrumRows, TripartiteCsv, WholeFile,
@@ -52,6 +57,9 @@ pub struct RunConfig {
     pub suite: bool,
     /// Horizontal pairs (`--pairs`, `--angles`, `--gmroti-tmax`).
     pub pairs: PairsConfig,
+    /// The inelastic stage (`--ductility`, `--strength-reduction`): its method and
+    /// sub-steps are `response`'s.
+    pub inelastic: Option<SpectrumOptions>,
     pub shard: Shard,
     /// Continue the run in `out`, skipping the records it finished.
     pub resume: bool,
@@ -86,6 +94,13 @@ impl RunConfig {
             pairs: self.pairs.spec.to_string(),
             angles: self.pairs.angles.n,
             gmroti_tmax_s: self.pairs.gmroti_tmax_s,
+            inelastic: self.inelastic.as_ref().map(|o| InelasticSettings {
+                hysteresis: o.hysteresis.name(),
+                ductilities: o.ductilities.clone(),
+                strength_reductions: o.strength_reductions.clone(),
+                scan_points: o.scan.points,
+                scan_floor: o.scan.floor,
+            }),
         }
     }
 }
@@ -126,6 +141,11 @@ pub struct RunReport {
     pub interrupted: Option<i32>,
     /// Horizontal pairs computed, carried over, failed, and the records left unpaired.
     pub pairs: PairsReport,
+    /// System-steps of the inelastic stage (one strength of one oscillator, one record
+    /// step); 0 without it.
+    pub inelastic_system_steps: u64,
+    /// Seconds the inelastic stage computed for (part of `seconds`).
+    pub inelastic_seconds: f64,
 }
 
 impl RunReport {
@@ -147,6 +167,8 @@ pub enum RunError {
     Plot(#[from] PlotError),
     #[error("--pairs: {0}")]
     Pairs(crate::pairs::PairError),
+    #[error("--ductility/--strength-reduction: {0}")]
+    Inelastic(#[from] InelasticError),
     #[error(
         "--resume: the run in {dir} was made with other options ({}): give the same options, or run without --resume to start again",
         .differences.join("; ")
@@ -178,13 +200,15 @@ enum Slot {
 /// What an interrupted run finished: its sources whose every record is written (and has
 /// its file), with their ids in order, and its tidy files to copy them from; on a pairing
 /// run, also its pairs whose both sources are carried over, by the input they were written
-/// at, and rotd.csv and pairs.csv to copy them from.
+/// at, and rotd.csv and pairs.csv to copy them from; on an inelastic run, inelastic.csv.
 struct Carried {
     sources: HashMap<String, Vec<String>>,
     spectra: RecordRows,
     records: RecordRows,
     pairs: HashMap<usize, Vec<WrittenPair>>,
     pair_rows: Option<(RecordRows, RecordRows)>,
+    /// inelastic.csv's rows, on a run with the inelastic stage.
+    inelastic_rows: Option<RecordRows>,
 }
 
 /// Run `cfg` on `backend`, stopping cleanly when `interrupt` is raised. `on` hears of
@@ -216,11 +240,15 @@ pub fn execute(
     for f in [layout.suite_csv(), layout.suite_svg()] {
         remove_if_there(&f)?;
     }
-    // Nor an earlier run's pairs outlive a run that pairs nothing.
+    // Nor an earlier run's pairs outlive a run that pairs nothing, or its inelastic
+    // spectra a run without them.
     if !cfg.pairs.enabled() {
         for f in [layout.rotd_csv(), layout.pairs_csv()] {
             remove_if_there(&f)?;
         }
+    }
+    if cfg.inelastic.is_none() {
+        remove_if_there(&layout.inelastic_csv())?;
     }
 
     let mut manifest = Manifest {
@@ -247,6 +275,10 @@ pub fn execute(
         } else {
             None
         },
+        inelastic: match &cfg.inelastic {
+            Some(opts) => Some(InelasticStage::create(opts, &cfg.grid, &layout)?),
+            None => None,
+        },
         report: RunReport {
             computed: 0,
             carried_over: 0,
@@ -259,6 +291,8 @@ pub fn execute(
             backend_reason: String::new(),
             interrupted: None,
             pairs: PairsReport::default(),
+            inelastic_system_steps: 0,
+            inelastic_seconds: 0.0,
         },
         failed_sources: Vec::new(),
         written: Vec::new(),
@@ -273,6 +307,9 @@ pub fn execute(
         for n in &expanded.notes {
             on(RunEvent::Note(&n.to_string()));
         }
+    }
+    if cfg.inelastic.is_some() && cfg.grid.periods_s.contains(&0.0) {
+        on(RunEvent::Note(PERIOD_ZERO_NOTE));
     }
 
     // A pairing run deals out groups of inputs, so partner files share a shard.
@@ -434,6 +471,11 @@ pub fn execute(
         }
         let finished = record_files(cfg, &layout, &records, results)?;
         let mut finished: Vec<Option<Finished>> = finished.into_iter().map(Some).collect();
+        // The batch's records are in memory: the inelastic stage runs on them now.
+        let mut inelastic: Vec<Option<_>> = match &mut out.inelastic {
+            Some(stage) => stage.compute(&records).into_iter().map(Some).collect(),
+            None => Vec::new(),
+        };
         for slot in slots {
             match slot {
                 Slot::Copy { input, source, ids } => {
@@ -452,6 +494,9 @@ pub fn execute(
                     match finished[index].take().expect("each record written once") {
                         Ok((rows, points)) => {
                             out.write(input, r, &rows, points.as_deref())?;
+                            if let Some(res) = inelastic.get_mut(index).and_then(Option::take) {
+                                out.write_inelastic(r, res, on)?;
+                            }
                             if let Some(ps) = &mut out.pairs {
                                 for f in ps.offer(r, input, points.as_deref()) {
                                     out.fail(&f.source, &f.message, on)?;
@@ -601,6 +646,7 @@ struct Outputs {
     problems: ProblemsCsvWriter,
     suite: Option<SuiteBuilder>,
     pairs: Option<PairStage>,
+    inelastic: Option<InelasticStage>,
     report: RunReport,
     failed_sources: Vec<String>,
     written: Vec<Written>,
@@ -657,6 +703,30 @@ impl Outputs {
         Ok(())
     }
 
+    /// A computed record's inelastic spectra, or their failure (the record's elastic files
+    /// stand; its source is retried by `--resume`).
+    fn write_inelastic(
+        &mut self,
+        r: &Record,
+        result: Result<crate::inelastic::cpu::RecordSpectra, String>,
+        on: &mut dyn FnMut(RunEvent<'_>),
+    ) -> Result<(), RunError> {
+        let Some(stage) = &mut self.inelastic else {
+            return Ok(());
+        };
+        match result {
+            Ok(s) => Ok(stage.write(&s)?),
+            Err(message) => {
+                let source = r.source.display().to_string();
+                self.fail(
+                    &source,
+                    &format!("{source} (record {}): inelastic spectra: {message}", r.id),
+                    on,
+                )
+            }
+        }
+    }
+
     /// Copy a finished source's records from the interrupted run, unchanged.
     fn copy(
         &mut self,
@@ -670,6 +740,9 @@ impl Outputs {
             let rows = c.spectra.take(id)?;
             self.spectra.write_raw(&rows)?;
             self.records.write_raw(&c.records.take(id)?)?;
+            if let (Some(stage), Some(rows)) = (&mut self.inelastic, &mut c.inelastic_rows) {
+                stage.copy(rows, id)?;
+            }
             if let Some(s) = &mut self.suite {
                 s.add_raw(Path::new("spectra.csv"), id, &rows, unit)?;
             }
@@ -708,6 +781,11 @@ impl Outputs {
         self.spectra.finish()?;
         self.records.finish()?;
         self.problems.finish()?;
+        if let Some(stage) = self.inelastic {
+            self.report.inelastic_system_steps = stage.system_steps;
+            self.report.inelastic_seconds = stage.seconds;
+            stage.finish()?;
+        }
         if let Some(s) = self.suite {
             if interrupted.is_some() {
                 on(RunEvent::Note(
@@ -842,6 +920,10 @@ fn carried_over(
         records: RecordRows::open(&layout.records_csv())?,
         pairs,
         pair_rows,
+        inelastic_rows: match cfg.inelastic {
+            Some(_) => Some(RecordRows::open(&layout.inelastic_csv())?),
+            None => None,
+        },
     }))
 }
 

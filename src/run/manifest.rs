@@ -36,6 +36,24 @@ pub struct Settings {
     pub angles: u32,
     /// `--gmroti-tmax`, s.
     pub gmroti_tmax_s: f64,
+    /// The inelastic stage (`--ductility`, `--strength-reduction`): `None` (`null`) when
+    /// the run computes no inelastic spectra, and for a run.json from before the stage.
+    /// Always written, `null` included, so that [`Settings::differences`] sees a stage
+    /// turned on or off from either side.
+    #[serde(default)]
+    pub inelastic: Option<InelasticSettings>,
+}
+
+/// The inelastic stage's options as run.json keeps them (its method and sub-steps are the
+/// run's `method` and `substeps`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct InelasticSettings {
+    /// `epp` or `bilinear:ALPHA`.
+    pub hysteresis: String,
+    pub ductilities: Vec<f64>,
+    pub strength_reductions: Vec<f64>,
+    pub scan_points: usize,
+    pub scan_floor: f64,
 }
 
 impl Settings {
@@ -170,6 +188,7 @@ pub(crate) mod tests {
             pairs: "auto".into(),
             angles: 180,
             gmroti_tmax_s: 10.0,
+            inelastic: None,
         }
     }
 
@@ -225,6 +244,36 @@ pub(crate) mod tests {
         v.as_object_mut().unwrap().remove("peaks");
         let old: Settings = serde_json::from_value(v).unwrap();
         assert_eq!(old.peaks, "samples");
+    }
+
+    /// A stage turned on, off or changed is a difference seen from either side; a
+    /// run.json from before the stage reads as a run without it.
+    #[test]
+    fn inelastic_options_are_compared() {
+        let on = Settings {
+            inelastic: Some(InelasticSettings {
+                hysteresis: "epp".into(),
+                ductilities: vec![2.0, 4.0],
+                strength_reductions: vec![],
+                scan_points: 61,
+                scan_floor: 0.01,
+            }),
+            ..settings()
+        };
+        let off = settings();
+        for (a, b) in [(&on, &off), (&off, &on)] {
+            let d = a.differences(b);
+            assert_eq!(d.len(), 1, "{d:?}");
+            assert!(d[0].starts_with("inelastic: "), "{d:?}");
+        }
+        let mut other = on.clone();
+        other.inelastic.as_mut().unwrap().ductilities = vec![2.0];
+        assert_eq!(on.differences(&other).len(), 1);
+        assert!(on.differences(&on.clone()).is_empty());
+        let mut v = serde_json::to_value(settings()).unwrap();
+        v.as_object_mut().unwrap().remove("inelastic");
+        let old: Settings = serde_json::from_value(v).unwrap();
+        assert_eq!(old.inelastic, None);
     }
 
     #[test]

@@ -7,7 +7,9 @@
 //! after the tidy files are committed, so a merge that fails part way can run again).
 //! Suite statistics, when the run asked for them, are recomputed from the merged rows, as
 //! percentiles need every record's value. rotd.csv and pairs.csv, when the run paired
-//! records, are interleaved the same way (a pair's components are always in one shard).
+//! records, are interleaved the same way (a pair's components are always in one shard);
+//! and inelastic.csv, when the run computed inelastic spectra, in the records' order (a
+//! record whose inelastic spectra failed has no rows there).
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
@@ -19,8 +21,8 @@ use super::suite::{SuiteBuilder, SuiteOutputError};
 use crate::output::pairs_csv::PairsCsvWriter;
 use crate::output::rotd_csv::RotdCsvWriter;
 use crate::output::{
-    OutputError, ProblemsCsvWriter, RecordsCsvWriter, RunJson, RunLayout, SpectraCsvWriter,
-    WholeFile,
+    InelasticCsvWriter, OutputError, ProblemsCsvWriter, RecordsCsvWriter, RunJson, RunLayout,
+    SpectraCsvWriter, WholeFile,
 };
 use crate::units::LengthUnit;
 
@@ -129,6 +131,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, MergeError> {
     }
     spectra_out.finish()?;
     records_out.finish()?;
+    merge_inelastic(&shards, &layout, &order)?;
     let pairs = merge_pairs(&shards, &layout, unit)?;
     if let Some(suite) = suite {
         suite.write(&layout)?;
@@ -181,6 +184,47 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, MergeError> {
         failed_sources: merged.failed_sources.len(),
         moved_files,
     })
+}
+
+/// inelastic.csv of a run with the inelastic stage: each record's rows taken from its
+/// shard's file in the whole run's record `order` ((input, shard, position in the shard's
+/// `written`)). A shard's file holds its written records' rows in that order, less those
+/// whose inelastic spectra failed, which are passed over. Nothing for a run without the
+/// stage.
+fn merge_inelastic(
+    shards: &[(PathBuf, Manifest)],
+    layout: &RunLayout,
+    order: &[(usize, usize, usize)],
+) -> Result<(), MergeError> {
+    if shards[0].1.settings.inelastic.is_none() {
+        return Ok(());
+    }
+    let mut rows_in = Vec::new();
+    for (dir, _) in shards {
+        rows_in.push(RecordRows::open(&RunLayout::new(dir).inelastic_csv())?);
+    }
+    let mut out = InelasticCsvWriter::create(&layout.inelastic_csv())?;
+    for &(_, s, p) in order {
+        if let Some(rows) = rows_in[s].take_if_next(&shards[s].1.written[p].id)? {
+            out.write_raw(&rows)?;
+        }
+    }
+    // Every row must have found its record: rows left over mean the file and run.json
+    // disagree (the folder was changed after the run).
+    for (s, rows) in rows_in.iter_mut().enumerate() {
+        if let Some((id, _)) = rows.next_record()? {
+            return Err(MergeError::Output(OutputError::Parse {
+                path: RunLayout::new(&shards[s].0).inelastic_csv(),
+                line: 0,
+                message: format!(
+                    "record '{id}' has inelastic rows out of run.json's order or is not in \
+                     it: the folder was changed after the run; compute this shard again"
+                ),
+            }));
+        }
+    }
+    out.finish()?;
+    Ok(())
 }
 
 /// rotd.csv and pairs.csv of a pairing run: the shards' pair rows interleaved in the whole

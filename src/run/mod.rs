@@ -6,6 +6,7 @@
 pub mod collect;
 pub mod execute;
 pub mod ids;
+pub mod inelastic;
 pub mod interrupt;
 pub mod manifest;
 pub mod merge;

@@ -19,6 +19,8 @@ pub struct RecordRows {
     reader: csv::Reader<File>,
     header: ByteRecord,
     peeked: Option<ByteRecord>,
+    /// A whole record read ahead and put back by [`take_if_next`](Self::take_if_next).
+    put_back: Option<(String, Vec<ByteRecord>)>,
 }
 
 impl RecordRows {
@@ -37,6 +39,7 @@ impl RecordRows {
             reader,
             header,
             peeked: None,
+            put_back: None,
         })
     }
 
@@ -59,6 +62,9 @@ impl RecordRows {
 
     /// The next record's id and rows, or `None` at the end of the file.
     pub fn next_record(&mut self) -> Result<Option<(String, Vec<ByteRecord>)>, OutputError> {
+        if let Some(r) = self.put_back.take() {
+            return Ok(Some(r));
+        }
         let Some(first) = self.next_row()? else {
             return Ok(None);
         };
@@ -95,6 +101,22 @@ impl RecordRows {
     }
 }
 
+impl RecordRows {
+    /// The rows of record `id` when it is the next record in the file; `None`, reading
+    /// nothing away, when another record (or the end) comes first. For a file that holds
+    /// rows for only some of the records its run.json lists, in that order (inelastic.csv
+    /// lacks the records whose inelastic spectra failed).
+    pub fn take_if_next(&mut self, id: &str) -> Result<Option<Vec<ByteRecord>>, OutputError> {
+        match self.next_record()? {
+            Some((got, rows)) if got == id => Ok(Some(rows)),
+            other => {
+                self.put_back = other;
+                Ok(None)
+            }
+        }
+    }
+}
+
 fn csv_error(path: &Path, e: &csv::Error) -> OutputError {
     OutputError::Parse {
         path: path.to_path_buf(),
@@ -121,6 +143,18 @@ mod tests {
         let d = rows.take("d").unwrap();
         assert_eq!(d.len(), 2);
         assert!(rows.take("zz").is_err());
+
+        // Asked for a record that is not next: nothing read away.
+        let mut rows = RecordRows::open(&p).unwrap();
+        assert!(rows.take_if_next("d").unwrap().is_none());
+        assert_eq!(rows.take_if_next("a").unwrap().map(|r| r.len()), Some(2));
+        assert!(rows.take_if_next("a").unwrap().is_none());
+        assert_eq!(
+            rows.take_if_next("b,\nc").unwrap().map(|r| r.len()),
+            Some(1)
+        );
+        assert_eq!(rows.take_if_next("d").unwrap().map(|r| r.len()), Some(2));
+        assert!(rows.take_if_next("d").unwrap().is_none());
 
         // Written again through the csv crate's defaults: the same bytes.
         let mut rows = RecordRows::open(&p).unwrap();

@@ -1,0 +1,120 @@
+//! The inelastic stage of a run (`compute --ductility/--strength-reduction`): each batch's
+//! records, while they are in memory, through the inelastic library
+//! ([`crate::inelastic::cpu::compute`], the path `quakespec inelastic` takes, on rayon's
+//! pool), their rows streamed to inelastic.csv in the run's record order; the records an
+//! interrupted run finished have their rows copied from its inelastic.csv, unparsed.
+//!
+//! The stage runs on the run's grid less period 0 (PGA): a rigid system never yields, so
+//! it has no inelastic spectrum. It runs on the CPU whatever the elastic backend.
+
+use crate::grid::OscillatorGrid;
+use crate::inelastic::cpu::{self, Parallelism, RecordSpectra};
+use crate::inelastic::{InelasticError, SpectrumOptions};
+use crate::output::{InelasticCsvWriter, OutputError, RunLayout};
+use crate::record::Record;
+use crate::response::pipeline::catch;
+
+use super::rows::RecordRows;
+
+/// The inelastic spectra of a run being written.
+pub(super) struct InelasticStage {
+    opts: SpectrumOptions,
+    grid: OscillatorGrid,
+    csv: InelasticCsvWriter,
+    /// System-steps run so far (one strength of one oscillator, one record step).
+    pub(super) system_steps: u64,
+    /// Seconds spent computing them.
+    pub(super) seconds: f64,
+}
+
+/// The grid the stage runs on: `grid` without period 0. An error when no period is left.
+pub fn inelastic_grid(grid: &OscillatorGrid) -> Result<OscillatorGrid, InelasticError> {
+    let periods: Vec<f64> = grid
+        .periods_s
+        .iter()
+        .copied()
+        .filter(|&t| t > 0.0)
+        .collect();
+    OscillatorGrid::new(periods, grid.dampings.clone()).map_err(|_| InelasticError::Period(0.0))
+}
+
+impl InelasticStage {
+    /// The stage for `opts` on `grid` (period 0 dropped), its options and grid checked by
+    /// the library before any record is read, so that no batch fails on them.
+    pub fn create(
+        opts: &SpectrumOptions,
+        grid: &OscillatorGrid,
+        layout: &RunLayout,
+    ) -> Result<Self, super::RunError> {
+        let grid = inelastic_grid(grid)?;
+        cpu::compute(&[], &grid, opts, Parallelism::Serial)?;
+        Ok(InelasticStage {
+            opts: opts.clone(),
+            grid,
+            csv: InelasticCsvWriter::create(&layout.inelastic_csv())?,
+            system_steps: 0,
+            seconds: 0.0,
+        })
+    }
+
+    /// The spectra of every record of a batch, one result per record. A panic retries the
+    /// batch record by record, so it fails only the record that causes it.
+    pub fn compute(&mut self, records: &[Record]) -> Vec<Result<RecordSpectra, String>> {
+        let started = std::time::Instant::now();
+        let results = self.compute_isolated(records);
+        self.seconds += started.elapsed().as_secs_f64();
+        results
+    }
+
+    fn compute_isolated(&self, records: &[Record]) -> Vec<Result<RecordSpectra, String>> {
+        let run = |rs: &[Record]| cpu::compute(rs, &self.grid, &self.opts, Parallelism::Rayon);
+        match catch(|| run(records)) {
+            Ok(Ok(spectra)) => spectra.into_iter().map(Ok).collect(),
+            _ if records.len() > 1 => records
+                .iter()
+                .map(|r| match catch(|| run(std::slice::from_ref(r))) {
+                    Ok(Ok(mut s)) if s.len() == 1 => Ok(s.remove(0)),
+                    Ok(Ok(_)) => Err("the inelastic library returned no result".into()),
+                    Ok(Err(e)) => Err(e.to_string()),
+                    Err(p) => Err(p.to_string()),
+                })
+                .collect(),
+            Ok(Err(e)) => vec![Err(e.to_string())],
+            Err(p) => vec![Err(p.to_string())],
+        }
+    }
+
+    /// Append a computed record's rows.
+    pub fn write(&mut self, spectra: &RecordSpectra) -> Result<(), OutputError> {
+        self.system_steps += spectra.system_steps();
+        self.csv.write_record(self.opts.hysteresis, spectra)
+    }
+
+    /// Append record `id`'s rows from the interrupted run's inelastic.csv.
+    pub fn copy(&mut self, carried: &mut RecordRows, id: &str) -> Result<(), OutputError> {
+        self.csv.write_raw(&carried.take(id)?)
+    }
+
+    /// Commit inelastic.csv.
+    pub fn finish(self) -> Result<(), OutputError> {
+        self.csv.finish()
+    }
+}
+
+/// The note a run prints when its grid holds period 0.
+pub(super) const PERIOD_ZERO_NOTE: &str = "inelastic.csv leaves out period 0 (PGA): a rigid system never yields, so it has no inelastic spectrum";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn period_zero_is_dropped_and_a_grid_of_it_alone_refused() {
+        let g = OscillatorGrid::new(vec![0.0, 0.2, 1.0], vec![0.02, 0.05]).unwrap();
+        let i = inelastic_grid(&g).unwrap();
+        assert_eq!(i.periods_s, vec![0.2, 1.0]);
+        assert_eq!(i.dampings, g.dampings);
+        let only_pga = OscillatorGrid::new(vec![0.0], vec![0.05]).unwrap();
+        assert_eq!(inelastic_grid(&only_pga), Err(InelasticError::Period(0.0)));
+    }
+}

@@ -1,0 +1,212 @@
+//! `compute --ductility/--strength-reduction`: the inelastic stage of a batch run (issue
+//! 12). Its rows are the library's, so they must equal `quakespec inelastic`'s to the byte
+//! on the same inputs; a resumed run and merged shards must write what one whole run
+//! writes.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::{qs, read_csv};
+use predicates::prelude::*;
+
+const SYL090: &str = "records/peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2";
+const ELCENTRO: &str = "records/csv/elcentro_chopra.csv";
+
+fn text(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// A folder holding copies of the sample `files` under the names given.
+fn inputs(dir: &Path, files: &[(&str, &str)]) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    for (sample, name) in files {
+        std::fs::copy(common::data(sample), dir.join(name)).unwrap();
+    }
+    dir.to_path_buf()
+}
+
+/// `compute` on the CPU, no plots, nothing paired (the shards then split records freely),
+/// at periods 0.2 and 1 s unless `extra` gives others, with the options `extra`.
+fn compute(input: &Path, out: &Path, extra: &[&str]) -> assert_cmd::Command {
+    let mut c = qs();
+    c.args([
+        "compute",
+        "--backend",
+        "cpu",
+        "--plots",
+        "none",
+        "--pairs",
+        "none",
+    ]);
+    if !extra.contains(&"--periods") {
+        c.args(["--periods", "0.2,1"]);
+    }
+    c.args(extra).arg("--out").arg(out).arg(input);
+    c
+}
+
+/// compute's inelastic.csv is `quakespec inelastic`'s on the same records and periods, to
+/// the byte (both go through `inelastic::cpu::compute` and one row formatter); period 0
+/// is in spectra.csv but left out of inelastic.csv, with a note.
+#[test]
+fn compute_writes_the_inelastic_commands_rows_without_period_zero() {
+    let work = tempfile::tempdir().unwrap();
+    let input = inputs(
+        &work.path().join("in"),
+        &[(SYL090, "syl090.AT2"), (ELCENTRO, "elcentro.csv")],
+    );
+    let targets = ["--ductility", "1,2,4", "--strength-reduction", "2"];
+    let out = work.path().join("compute");
+    compute(
+        &input,
+        &out,
+        &[&targets[..], &["--periods", "0,0.2,1"]].concat(),
+    )
+    .assert()
+    .success()
+    .stderr(predicate::str::contains(
+        "inelastic.csv leaves out period 0 (PGA)",
+    ))
+    .stderr(predicate::str::contains("inelastic spectra: "));
+    let alone = work.path().join("inelastic");
+    qs().arg("inelastic")
+        .arg(&input)
+        .arg("--out")
+        .arg(&alone)
+        .args(["--periods", "0.2,1"])
+        .args(targets)
+        .assert()
+        .success();
+    let got = text(&out.join("inelastic.csv"));
+    assert_eq!(got, text(&alone.join("inelastic.csv")));
+
+    let (header, rows) = read_csv(&out.join("inelastic.csv"));
+    // 2 records x 2 periods x (3 targets + 1 R).
+    assert_eq!(rows.len(), 2 * 2 * 4, "{got}");
+    let period = header.iter().position(|h| h == "period_s").unwrap();
+    assert!(rows.iter().all(|r| r[period] != "0"), "{got}");
+    let (sh, srows) = read_csv(&out.join("spectra.csv"));
+    let sp = sh.iter().position(|h| h == "period_s").unwrap();
+    assert_eq!(srows.iter().filter(|r| r[sp] == "0").count(), 2);
+}
+
+/// A run that finished part of the inputs, resumed over all of them, writes the whole
+/// run's inelastic.csv: the finished record's rows copied (put after the new record's, in
+/// input order), the new one's computed. Resuming with other inelastic options, or
+/// without the stage, is refused naming them.
+#[test]
+fn resume_carries_finished_rows_and_refuses_changed_options() {
+    let work = tempfile::tempdir().unwrap();
+    let opts = [
+        "--ductility",
+        "2,4",
+        "--strength-reduction",
+        "3",
+        "--hysteresis",
+        "bilinear:0.05",
+    ];
+    let input = inputs(&work.path().join("in"), &[(SYL090, "b.AT2")]);
+    let part = work.path().join("part");
+    compute(&input, &part, &opts).assert().success();
+    // The record sorted first arrives after the first run.
+    inputs(&input, &[(ELCENTRO, "a.csv")]);
+
+    for (changed, needle) in [
+        (
+            vec!["--ductility", "2", "--hysteresis", "bilinear:0.05"],
+            r#"inelastic: {"ductilities":[2.0,4.0],"#,
+        ),
+        (vec![], r#""strength_reductions":[3.0]} here, null there"#),
+    ] {
+        compute(&input, &part, &changed)
+            .arg("--resume")
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(needle));
+    }
+    compute(&input, &part, &opts)
+        .arg("--resume")
+        .assert()
+        .success()
+        .stderr(predicate::str::contains(
+            "(1 computed, 1 carried over from the interrupted run)",
+        ));
+
+    let whole = work.path().join("whole");
+    compute(&input, &whole, &opts).assert().success();
+    let want = text(&whole.join("inelastic.csv"));
+    assert_eq!(text(&part.join("inelastic.csv")), want);
+    let (_, rows) = read_csv(&whole.join("inelastic.csv"));
+    assert_eq!(rows.len(), 2 * 2 * 3, "{want}");
+    assert!(rows.iter().all(|r| r[1] == "bilinear:0.05"), "{want}");
+}
+
+/// Two shards each write their records' inelastic.csv; merged, it is the whole run's.
+#[test]
+fn merged_shards_give_the_whole_runs_inelastic_csv() {
+    let work = tempfile::tempdir().unwrap();
+    let input = inputs(
+        &work.path().join("in"),
+        &[(SYL090, "syl090.AT2"), (ELCENTRO, "elcentro.csv")],
+    );
+    let opts = ["--strength-reduction", "1.5,4"];
+    let whole = work.path().join("whole");
+    compute(&input, &whole, &opts).assert().success();
+    let mut shards = Vec::new();
+    for i in 0..2 {
+        let dir = work.path().join(format!("shard{i}"));
+        compute(&input, &dir, &opts)
+            .args(["--shard", &format!("{i}/2")])
+            .assert()
+            .success();
+        let (_, rows) = read_csv(&dir.join("inelastic.csv"));
+        // One record each: 2 periods x 2 R.
+        assert_eq!(rows.len(), 4, "shard {i}");
+        shards.push(dir);
+    }
+    let merged = work.path().join("merged");
+    qs().arg("merge")
+        .args(&shards)
+        .arg("--out")
+        .arg(&merged)
+        .assert()
+        .success();
+    assert_eq!(
+        text(&merged.join("inelastic.csv")),
+        text(&whole.join("inelastic.csv"))
+    );
+}
+
+/// Refused before any work, naming what to change: newmark-linear (no inelastic
+/// integrator), inelastic tuning without a target list, a grid of period 0 alone.
+#[test]
+fn options_without_an_inelastic_meaning_are_refused() {
+    let work = tempfile::tempdir().unwrap();
+    let input = inputs(&work.path().join("in"), &[(SYL090, "syl090.AT2")]);
+    let out = work.path().join("out");
+    for (args, needle) in [
+        (
+            vec!["--method", "newmark-linear", "--ductility", "2"],
+            "--method newmark-linear has no inelastic integrator",
+        ),
+        (
+            vec!["--hysteresis", "epp", "--scan-points", "20"],
+            "--hysteresis, --scan-points only tune the inelastic spectra",
+        ),
+        (
+            vec!["--periods", "0", "--ductility", "2"],
+            "needs periods > 0",
+        ),
+        (
+            vec!["--ductility", "0.5"],
+            "target ductility 0.5 is below 1",
+        ),
+    ] {
+        compute(&input, &out, &args)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(needle));
+    }
+    assert!(!out.exists(), "a refused run wrote {}", out.display());
+}
