@@ -210,3 +210,84 @@ fn options_without_an_inelastic_meaning_are_refused() {
     }
     assert!(!out.exists(), "a refused run wrote {}", out.display());
 }
+
+/// Stopped by SIGTERM after its first batch, a run's inelastic.csv holds the records its
+/// spectra.csv holds; resumed, the run writes what the uninterrupted one does, to the
+/// byte. Newmark at 100 sub-steps a step (about 1 s a record in a test build) and a batch
+/// a file keep the run going long after the first record is written.
+#[cfg(unix)]
+#[test]
+fn sigterm_then_resume_gives_the_uninterrupted_inelastic_csv() {
+    use std::time::{Duration, Instant};
+    let work = tempfile::tempdir().unwrap();
+    let n = 6;
+    let names: Vec<String> = (0..n).map(|i| format!("R{i}.AT2")).collect();
+    let files: Vec<(&str, &str)> = names.iter().map(|m| (SYL090, m.as_str())).collect();
+    let input = inputs(&work.path().join("in"), &files);
+    let opts = [
+        "--method",
+        "newmark-average",
+        "--substeps",
+        "100",
+        "--batch",
+        "1",
+        "--ductility",
+        "2,4",
+        "--strength-reduction",
+        "2",
+    ];
+    let whole = work.path().join("whole");
+    compute(&input, &whole, &opts).assert().success();
+
+    let part = work.path().join("part");
+    let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("quakespec"))
+        .args(compute(&input, &part, &opts).get_args())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    while std::fs::read_dir(part.join("records"))
+        .map(|d| d.count())
+        .unwrap_or(0)
+        == 0
+    {
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "no record written"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let kill = format!("kill -TERM {}", child.id());
+    assert!(
+        std::process::Command::new("sh")
+            .args(["-c", &kill])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(143), "{stderr}");
+    let ids = |file: &str| -> Vec<String> {
+        let (_, rows) = read_csv(&part.join(file));
+        let mut v: Vec<String> = rows.into_iter().map(|r| r[0].clone()).collect();
+        v.dedup();
+        v
+    };
+    let done = ids("spectra.csv");
+    assert!(!done.is_empty() && done.len() < n, "{} records", done.len());
+    assert_eq!(ids("inelastic.csv"), done);
+
+    compute(&input, &part, &opts)
+        .arg("--resume")
+        .assert()
+        .success()
+        .stderr(predicate::str::contains(format!(
+            "{} carried over",
+            done.len()
+        )));
+    assert_eq!(
+        text(&part.join("inelastic.csv")),
+        text(&whole.join("inelastic.csv"))
+    );
+}
