@@ -179,7 +179,8 @@ fn merged_shards_give_the_whole_runs_inelastic_csv() {
 }
 
 /// Refused before any work, naming what to change: newmark-linear (no inelastic
-/// integrator), inelastic tuning without a target list, a grid of period 0 alone.
+/// integrator), inelastic tuning without a target list, a grid of period 0 alone, a target
+/// below 1, target lists that are empty.
 #[test]
 fn options_without_an_inelastic_meaning_are_refused() {
     let work = tempfile::tempdir().unwrap();
@@ -202,6 +203,7 @@ fn options_without_an_inelastic_meaning_are_refused() {
             vec!["--ductility", "0.5"],
             "target ductility 0.5 is below 1",
         ),
+        (vec!["--ductility", ""], "give no target"),
     ] {
         compute(&input, &out, &args)
             .assert()

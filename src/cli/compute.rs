@@ -231,6 +231,10 @@ fn inelastic_options(
         Substeps::Fixed(n) => Some(n),
     };
     let opts = a.options(args.method, substeps, "")?;
+    anyhow::ensure!(
+        !(opts.ductilities.is_empty() && opts.strength_reductions.is_empty()),
+        "--ductility/--strength-reduction give no target: give at least one (e.g. --ductility 2,4), or neither for no inelastic spectra"
+    );
     let grid = quakespec::run::inelastic::inelastic_grid(grid).context("--periods")?;
     // The library's own checks of the grid (dampings in [0, 1)), before any work.
     quakespec::inelastic::cpu::compute(&[], &grid, &opts, Parallelism::Serial)

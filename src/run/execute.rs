@@ -67,6 +67,14 @@ pub struct RunConfig {
 }
 
 impl RunConfig {
+    /// The inelastic stage's options, when it has a target to compute (options with
+    /// neither a target μ nor an R would write no row).
+    pub fn inelastic_stage(&self) -> Option<&SpectrumOptions> {
+        self.inelastic
+            .as_ref()
+            .filter(|o| !(o.ductilities.is_empty() && o.strength_reductions.is_empty()))
+    }
+
     /// The options that decide what the run writes (run.json), as names.
     pub fn settings(&self) -> Settings {
         Settings {
@@ -94,7 +102,7 @@ impl RunConfig {
             pairs: self.pairs.spec.to_string(),
             angles: self.pairs.angles.n,
             gmroti_tmax_s: self.pairs.gmroti_tmax_s,
-            inelastic: self.inelastic.as_ref().map(|o| InelasticSettings {
+            inelastic: self.inelastic_stage().map(|o| InelasticSettings {
                 hysteresis: o.hysteresis.name(),
                 ductilities: o.ductilities.clone(),
                 strength_reductions: o.strength_reductions.clone(),
@@ -247,7 +255,7 @@ pub fn execute(
             remove_if_there(&f)?;
         }
     }
-    if cfg.inelastic.is_none() {
+    if cfg.inelastic_stage().is_none() {
         remove_if_there(&layout.inelastic_csv())?;
     }
 
@@ -275,7 +283,7 @@ pub fn execute(
         } else {
             None
         },
-        inelastic: match &cfg.inelastic {
+        inelastic: match cfg.inelastic_stage() {
             Some(opts) => Some(InelasticStage::create(opts, &cfg.grid, &layout)?),
             None => None,
         },
@@ -308,7 +316,7 @@ pub fn execute(
             on(RunEvent::Note(&n.to_string()));
         }
     }
-    if cfg.inelastic.is_some() && cfg.grid.periods_s.contains(&0.0) {
+    if cfg.inelastic_stage().is_some() && cfg.grid.periods_s.contains(&0.0) {
         on(RunEvent::Note(PERIOD_ZERO_NOTE));
     }
 
@@ -920,7 +928,7 @@ fn carried_over(
         records: RecordRows::open(&layout.records_csv())?,
         pairs,
         pair_rows,
-        inelastic_rows: match cfg.inelastic {
+        inelastic_rows: match cfg.inelastic_stage() {
             Some(_) => Some(RecordRows::open(&layout.inelastic_csv())?),
             None => None,
         },
