@@ -92,9 +92,10 @@ fn compute_writes_the_inelastic_commands_rows_without_period_zero() {
 }
 
 /// A run that finished part of the inputs, resumed over all of them, writes the whole
-/// run's inelastic.csv: the finished record's rows copied (put after the new record's, in
-/// input order), the new one's computed. Resuming with other inelastic options, or
-/// without the stage, is refused naming them.
+/// run's inelastic.csv: the finished records' rows copied (put after the new record's, in
+/// input order), the new one's computed. One finished record is all zeros, so it has no
+/// inelastic rows (nothing yields) and the record after it must still be found. Resuming
+/// with other inelastic options, or without the stage, is refused naming them.
 #[test]
 fn resume_carries_finished_rows_and_refuses_changed_options() {
     let work = tempfile::tempdir().unwrap();
@@ -105,8 +106,14 @@ fn resume_carries_finished_rows_and_refuses_changed_options() {
         "3",
         "--hysteresis",
         "bilinear:0.05",
+        "--units",
+        "g",
     ];
-    let input = inputs(&work.path().join("in"), &[(SYL090, "b.AT2")]);
+    let input = inputs(&work.path().join("in"), &[(SYL090, "c.AT2")]);
+    let zeros: String = (0..200)
+        .map(|i| format!("{},0\n", i as f64 * 0.01))
+        .collect();
+    std::fs::write(input.join("b_zeros.csv"), format!("time,acc\n{zeros}")).unwrap();
     let part = work.path().join("part");
     compute(&input, &part, &opts).assert().success();
     // The record sorted first arrives after the first run.
@@ -114,10 +121,20 @@ fn resume_carries_finished_rows_and_refuses_changed_options() {
 
     for (changed, needle) in [
         (
-            vec!["--ductility", "2", "--hysteresis", "bilinear:0.05"],
+            vec![
+                "--ductility",
+                "2",
+                "--hysteresis",
+                "bilinear:0.05",
+                "--units",
+                "g",
+            ],
             r#"inelastic: {"ductilities":[2.0,4.0],"#,
         ),
-        (vec![], r#""strength_reductions":[3.0]} here, null there"#),
+        (
+            vec!["--units", "g"],
+            r#""strength_reductions":[3.0]} here, null there"#,
+        ),
     ] {
         compute(&input, &part, &changed)
             .arg("--resume")
@@ -130,7 +147,7 @@ fn resume_carries_finished_rows_and_refuses_changed_options() {
         .assert()
         .success()
         .stderr(predicate::str::contains(
-            "(1 computed, 1 carried over from the interrupted run)",
+            "(1 computed, 2 carried over from the interrupted run)",
         ));
 
     let whole = work.path().join("whole");
@@ -139,6 +156,12 @@ fn resume_carries_finished_rows_and_refuses_changed_options() {
     assert_eq!(text(&part.join("inelastic.csv")), want);
     let (_, rows) = read_csv(&whole.join("inelastic.csv"));
     assert_eq!(rows.len(), 2 * 2 * 3, "{want}");
+    assert!(!want.contains("b_zeros"), "{want}");
+    assert_eq!(
+        std::fs::read_dir(whole.join("records")).unwrap().count(),
+        3,
+        "every record has its spectra"
+    );
     assert!(rows.iter().all(|r| r[1] == "bilinear:0.05"), "{want}");
 }
 

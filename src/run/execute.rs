@@ -215,8 +215,9 @@ struct Carried {
     records: RecordRows,
     pairs: HashMap<usize, Vec<WrittenPair>>,
     pair_rows: Option<(RecordRows, RecordRows)>,
-    /// inelastic.csv's rows, on a run with the inelastic stage.
-    inelastic_rows: Option<RecordRows>,
+    /// inelastic.csv's rows, on a run with the inelastic stage, and each record's place in
+    /// the interrupted run's order (a record may have no rows there).
+    inelastic_rows: Option<(RecordRows, HashMap<String, usize>)>,
 }
 
 /// Run `cfg` on `backend`, stopping cleanly when `interrupt` is raised. `on` hears of
@@ -748,8 +749,9 @@ impl Outputs {
             let rows = c.spectra.take(id)?;
             self.spectra.write_raw(&rows)?;
             self.records.write_raw(&c.records.take(id)?)?;
-            if let (Some(stage), Some(rows)) = (&mut self.inelastic, &mut c.inelastic_rows) {
-                stage.copy(rows, id)?;
+            if let (Some(stage), Some((rows, rank))) = (&mut self.inelastic, &mut c.inelastic_rows)
+            {
+                stage.copy(rows, id, &|id: &str| rank.get(id).copied())?;
             }
             if let Some(s) = &mut self.suite {
                 s.add_raw(Path::new("spectra.csv"), id, &rows, unit)?;
@@ -929,7 +931,14 @@ fn carried_over(
         pairs,
         pair_rows,
         inelastic_rows: match cfg.inelastic_stage() {
-            Some(_) => Some(RecordRows::open(&layout.inelastic_csv())?),
+            Some(_) => Some((
+                RecordRows::open(&layout.inelastic_csv())?,
+                prev.written
+                    .iter()
+                    .enumerate()
+                    .map(|(k, w)| (w.id.clone(), k))
+                    .collect(),
+            )),
             None => None,
         },
     }))

@@ -90,9 +90,19 @@ impl InelasticStage {
         self.csv.write_record(self.opts.hysteresis, spectra)
     }
 
-    /// Append record `id`'s rows from the interrupted run's inelastic.csv.
-    pub fn copy(&mut self, carried: &mut RecordRows, id: &str) -> Result<(), OutputError> {
-        self.csv.write_raw(&carried.take(id)?)
+    /// Append record `id`'s rows from the interrupted run's inelastic.csv, whose records
+    /// come in the order `rank` gives; none when it has none there (a record of zeros: no
+    /// strength is needed, so the library gives no point).
+    pub fn copy(
+        &mut self,
+        carried: &mut RecordRows,
+        id: &str,
+        rank: &dyn Fn(&str) -> Option<usize>,
+    ) -> Result<(), OutputError> {
+        match carried.take_ranked(id, rank)? {
+            Some(rows) => self.csv.write_raw(&rows),
+            None => Ok(()),
+        }
     }
 
     /// Commit inelastic.csv.

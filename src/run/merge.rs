@@ -9,7 +9,7 @@
 //! percentiles need every record's value. rotd.csv and pairs.csv, when the run paired
 //! records, are interleaved the same way (a pair's components are always in one shard);
 //! and inelastic.csv, when the run computed inelastic spectra, in the records' order (a
-//! record whose inelastic spectra failed has no rows there).
+//! record whose inelastic spectra failed, or a record of zeros, has no rows there).
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
@@ -189,7 +189,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, MergeError> {
 /// inelastic.csv of a run with the inelastic stage: each record's rows taken from its
 /// shard's file in the whole run's record `order` ((input, shard, position in the shard's
 /// `written`)). A shard's file holds its written records' rows in that order, less those
-/// whose inelastic spectra failed, which are passed over. Nothing for a run without the
+/// whose inelastic spectra failed or that have none (a record of zeros), which are passed
+/// over. Nothing for a run without the
 /// stage.
 fn merge_inelastic(
     shards: &[(PathBuf, Manifest)],

@@ -115,6 +115,32 @@ impl RecordRows {
             }
         }
     }
+
+    /// The rows of record `id` in a file whose records come in the order `rank` gives
+    /// (run.json's), some of them with no rows at all (inelastic.csv: a record of zeros
+    /// has none): records ranked before `id` are passed over (ones the caller does not
+    /// want), and `None`, reading nothing away, when a record ranked after it (or the end)
+    /// comes first. Rows of a record `rank` does not know are passed over too.
+    pub fn take_ranked(
+        &mut self,
+        id: &str,
+        rank: &dyn Fn(&str) -> Option<usize>,
+    ) -> Result<Option<Vec<ByteRecord>>, OutputError> {
+        let wanted = rank(id);
+        while let Some((got, rows)) = self.next_record()? {
+            if got == id {
+                return Ok(Some(rows));
+            }
+            match (rank(&got), wanted) {
+                (Some(g), Some(w)) if g > w => {
+                    self.put_back = Some((got, rows));
+                    return Ok(None);
+                }
+                _ => {}
+            }
+        }
+        Ok(None)
+    }
 }
 
 fn csv_error(path: &Path, e: &csv::Error) -> OutputError {
@@ -147,6 +173,18 @@ mod tests {
         // Asked for a record that is not next: nothing read away.
         let mut rows = RecordRows::open(&p).unwrap();
         assert!(rows.take_if_next("d").unwrap().is_none());
+
+        // In a known order: what comes before is passed over, what comes after is kept.
+        let order = ["a", "x", "b,\nc", "y", "d"];
+        let rank = |id: &str| order.iter().position(|o| *o == id);
+        let mut rows = RecordRows::open(&p).unwrap();
+        assert!(rows.take_ranked("x", &rank).unwrap().is_none());
+        assert!(rows.take_ranked("y", &rank).unwrap().is_none());
+        assert_eq!(
+            rows.take_ranked("d", &rank).unwrap().map(|r| r.len()),
+            Some(2)
+        );
+        assert!(rows.take_ranked("d", &rank).unwrap().is_none());
         assert_eq!(rows.take_if_next("a").unwrap().map(|r| r.len()), Some(2));
         assert!(rows.take_if_next("a").unwrap().is_none());
         assert_eq!(
@@ -155,6 +193,18 @@ mod tests {
         );
         assert_eq!(rows.take_if_next("d").unwrap().map(|r| r.len()), Some(2));
         assert!(rows.take_if_next("d").unwrap().is_none());
+
+        // In a known order: what comes before is passed over, what comes after is kept.
+        let order = ["a", "x", "b,\nc", "y", "d"];
+        let rank = |id: &str| order.iter().position(|o| *o == id);
+        let mut rows = RecordRows::open(&p).unwrap();
+        assert!(rows.take_ranked("x", &rank).unwrap().is_none());
+        assert!(rows.take_ranked("y", &rank).unwrap().is_none());
+        assert_eq!(
+            rows.take_ranked("d", &rank).unwrap().map(|r| r.len()),
+            Some(2)
+        );
+        assert!(rows.take_ranked("d", &rank).unwrap().is_none());
 
         // Written again through the csv crate's defaults: the same bytes.
         let mut rows = RecordRows::open(&p).unwrap();
