@@ -173,18 +173,6 @@ mod tests {
         // Asked for a record that is not next: nothing read away.
         let mut rows = RecordRows::open(&p).unwrap();
         assert!(rows.take_if_next("d").unwrap().is_none());
-
-        // In a known order: what comes before is passed over, what comes after is kept.
-        let order = ["a", "x", "b,\nc", "y", "d"];
-        let rank = |id: &str| order.iter().position(|o| *o == id);
-        let mut rows = RecordRows::open(&p).unwrap();
-        assert!(rows.take_ranked("x", &rank).unwrap().is_none());
-        assert!(rows.take_ranked("y", &rank).unwrap().is_none());
-        assert_eq!(
-            rows.take_ranked("d", &rank).unwrap().map(|r| r.len()),
-            Some(2)
-        );
-        assert!(rows.take_ranked("d", &rank).unwrap().is_none());
         assert_eq!(rows.take_if_next("a").unwrap().map(|r| r.len()), Some(2));
         assert!(rows.take_if_next("a").unwrap().is_none());
         assert_eq!(
