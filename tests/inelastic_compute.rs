@@ -165,7 +165,9 @@ fn resume_carries_finished_rows_and_refuses_changed_options() {
     assert!(rows.iter().all(|r| r[1] == "bilinear:0.05"), "{want}");
 }
 
-/// Two shards each write their records' inelastic.csv; merged, it is the whole run's.
+/// Two shards each write their records' inelastic.csv; merged, it is the whole run's. A
+/// record of zeros (no inelastic rows) sorts first, so shard 0's file lacks the record
+/// run.json lists before its other one.
 #[test]
 fn merged_shards_give_the_whole_runs_inelastic_csv() {
     let work = tempfile::tempdir().unwrap();
@@ -173,7 +175,11 @@ fn merged_shards_give_the_whole_runs_inelastic_csv() {
         &work.path().join("in"),
         &[(SYL090, "syl090.AT2"), (ELCENTRO, "elcentro.csv")],
     );
-    let opts = ["--strength-reduction", "1.5,4"];
+    let zeros: String = (0..200)
+        .map(|i| format!("{},0\n", i as f64 * 0.01))
+        .collect();
+    std::fs::write(input.join("a_zeros.csv"), format!("time,acc\n{zeros}")).unwrap();
+    let opts = ["--strength-reduction", "1.5,4", "--units", "g"];
     let whole = work.path().join("whole");
     compute(&input, &whole, &opts).assert().success();
     let mut shards = Vec::new();
