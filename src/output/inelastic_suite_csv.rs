@@ -9,9 +9,6 @@
 //!
 //! Also where the files of `quakespec inelastic` go in its output folder.
 
-use std::path::PathBuf;
-
-use super::layout::{RunLayout, record_stem};
 use super::{Num, WholeFile, render_rows};
 use crate::design::r_mu_t::newmark_hall_ry;
 use crate::inelastic::suite::InelasticSuite;
@@ -96,36 +93,6 @@ impl WholeFile for InelasticSuiteCsv<'_> {
             [row("r_y", r.r_y, true), row("ay_g", r.ay_g, false)]
         });
         render_rows(buf, &INELASTIC_SUITE_COLUMNS, rows)
-    }
-}
-
-/// The files `quakespec inelastic` writes in its output folder:
-///
-/// ```text
-/// OUT/inelastic.csv  inelastic_suite.csv  inelastic_suite.{svg,png}   run-level
-/// OUT/plots/<stem>.inelastic.{svg,png}                                 per record
-/// ```
-///
-/// Per-record plots use the run layout's stems ([`record_stem`]) and a suffix no other
-/// per-record file has, so they can share `plots/` with `compute`'s.
-impl RunLayout {
-    pub fn inelastic_csv(&self) -> PathBuf {
-        self.root().join("inelastic.csv")
-    }
-
-    pub fn inelastic_suite_csv(&self) -> PathBuf {
-        self.root().join("inelastic_suite.csv")
-    }
-
-    /// `inelastic_suite.svg` or `.png` (`ext` without the dot).
-    pub fn inelastic_suite_plot(&self, ext: &str) -> PathBuf {
-        self.root().join(format!("inelastic_suite.{ext}"))
-    }
-
-    /// `plots/<stem>.inelastic.svg` or `.png`: record `id`'s Ay and Ry spectra.
-    pub fn inelastic_record_plot(&self, id: &str, ext: &str) -> PathBuf {
-        self.plots_dir()
-            .join(format!("{}.inelastic.{ext}", record_stem(id)))
     }
 }
 
