@@ -108,6 +108,7 @@ impl RunConfig {
                 strength_reductions: o.strength_reductions.clone(),
                 scan_points: o.scan.points,
                 scan_floor: o.scan.floor,
+                scan_stop: o.scan.stop_factor.to_string(),
             }),
         }
     }

@@ -54,6 +54,14 @@ pub struct InelasticSettings {
     pub strength_reductions: Vec<f64>,
     pub scan_points: usize,
     pub scan_floor: f64,
+    /// `--scan-stop` as written ("4", "inf": JSON has no infinity); absent in run.json from
+    /// before the option, which ran the default.
+    #[serde(default = "default_scan_stop")]
+    pub scan_stop: String,
+}
+
+fn default_scan_stop() -> String {
+    crate::inelastic::Scan::default().stop_factor.to_string()
 }
 
 impl Settings {
@@ -257,6 +265,7 @@ pub(crate) mod tests {
                 strength_reductions: vec![],
                 scan_points: 61,
                 scan_floor: 0.01,
+                scan_stop: "4".into(),
             }),
             ..settings()
         };
