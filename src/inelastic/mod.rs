@@ -7,10 +7,12 @@
 //!   Dynamics of Structures, 5th ed., §5.7, Table 5.7.2), sub-stepped, for comparison.
 //! - [`spectrum`]: the strength search (a scan of f̄y, then bisection on the bracket with
 //!   the largest strength) and the constant-strength runs, for one oscillator.
+//! - [`gpu`]: the same on the GPU (a WGSL kernel of dyadic propagators), and its mirror.
 //! - [`cpu`]: the same over records × periods × dampings, serial (the reference) or on
 //!   rayon's pool.
 
 pub mod cpu;
+pub mod gpu;
 pub mod newmark;
 pub mod oscillator;
 pub mod spectrum;

@@ -257,7 +257,7 @@ const INV_FACTORIAL: [f64; PHI_TERMS + 3] = {
 };
 
 /// φ1, φ2, φ3 at x ≤ 0 (module docs): a series below |x| = 1/2, else from expm1.
-fn phis(x: f64) -> (f64, f64, f64) {
+pub(crate) fn phis(x: f64) -> (f64, f64, f64) {
     if x.abs() < 0.5 {
         // φ_j(x) = Σ_n xⁿ/(n + j)!, by Horner.
         let (mut p1, mut p2, mut p3) = (0.0, 0.0, 0.0);

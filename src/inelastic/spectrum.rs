@@ -258,7 +258,8 @@ pub fn oscillator_spectra(
     out
 }
 
-/// The largest-strength solution of μ(f̄y) = target from the scan (module docs).
+/// The largest-strength solution of μ(f̄y) = target from the scan (module docs): the
+/// [`Search`] driven to its end by `mu_at`.
 fn search(
     target: f64,
     strengths: &[f64],
@@ -267,60 +268,175 @@ fn search(
     k: f64,
     mu_at: &mut dyn FnMut(f64) -> (f64, f64),
 ) -> DuctilityPoint {
-    let point = |fy_norm: f64, (mu, um): (f64, f64), multiple: bool, ill: bool| DuctilityPoint {
-        target_ductility: target,
-        fy_norm,
-        fy_mps2: fy_norm * f0,
-        uy_m: fy_norm * f0 / k,
-        um_m: um,
-        ductility: mu,
-        multiple_solutions: multiple,
-        ill_conditioned: ill,
-    };
-    let close = |mu: f64| (mu / target - 1.0).abs() <= DUCTILITY_TOL;
-    // Crossings: neighbours with μ on either side of the target (or on it).
-    let above = |mu: f64| mu >= target;
-    let crossings = scan
-        .windows(2)
-        .filter(|w| above(w[0].0) != above(w[1].0))
-        .count();
-    let multiple = crossings > 1;
-    // The strongest scan point on the target, or the first bracket going down.
-    let first = (0..scan.len()).find(|&i| close(scan[i].0) || above(scan[i].0));
-    let Some(i) = first else {
-        return point(f64::NAN, (f64::NAN, f64::NAN), multiple, false);
-    };
-    let ill = (1..i).any(|j| {
-        let mu = scan[j].0;
-        mu >= (1.0 - NEAR_MISS) * target && mu >= scan[j - 1].0 && mu >= scan[j + 1].0
-    });
-    if close(scan[i].0) || i == 0 {
-        return point(strengths[i], scan[i], multiple, ill);
+    let mut s = Search::new(target, strengths, scan, f0, k);
+    while let Some(fy_norm) = s.next_strength() {
+        let r = mu_at(fy_norm);
+        s.update(r);
     }
-    // μ(lo) ≥ target > μ(hi), lo < hi.
-    let (mut lo, mut hi) = (strengths[i], strengths[i - 1]);
-    let (mut at_lo, mut at_hi) = (scan[i], scan[i - 1]);
-    for _ in 0..MAX_BISECTIONS {
-        if hi / lo - 1.0 <= 1e-12 {
-            break;
-        }
-        let mid = (lo * hi).sqrt();
-        let r = mu_at(mid);
-        if close(r.0) {
-            return point(mid, r, multiple, ill);
-        }
-        if above(r.0) {
-            lo = mid;
-            at_lo = r;
+    s.point()
+}
+
+/// The strength search of one (oscillator, target) as a state machine of rounds: the CPU
+/// path drives it with a closure ([`oscillator_spectra`]), the GPU path one dispatch a
+/// round for every search at once ([`super::gpu::compute_with`]). Both ask for the same
+/// strengths in the same order, so given the same μ they end on the same point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Search {
+    target: f64,
+    f0: f64,
+    k: f64,
+    multiple: bool,
+    ill: bool,
+    state: SearchState,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum SearchState {
+    Done(DuctilityPoint),
+    /// μ(lo) ≥ target > μ(hi), lo < hi; `rounds` bisections made.
+    Bisect {
+        lo: f64,
+        hi: f64,
+        at_lo: (f64, f64),
+        at_hi: (f64, f64),
+        rounds: u32,
+    },
+}
+
+impl Search {
+    /// The search for `target` from the scan (`scan[i]` = (μ, u_max) at `strengths[i]`):
+    /// done at once where a scan point is on the target or none reaches it.
+    pub fn new(target: f64, strengths: &[f64], scan: &[(f64, f64)], f0: f64, k: f64) -> Self {
+        let mut s = Search {
+            target,
+            f0,
+            k,
+            multiple: false,
+            ill: false,
+            state: SearchState::Done(DuctilityPoint {
+                target_ductility: target,
+                fy_norm: f64::NAN,
+                fy_mps2: f64::NAN,
+                uy_m: f64::NAN,
+                um_m: f64::NAN,
+                ductility: f64::NAN,
+                multiple_solutions: false,
+                ill_conditioned: false,
+            }),
+        };
+        // Crossings: neighbours with μ on either side of the target (or on it).
+        let crossings = scan
+            .windows(2)
+            .filter(|w| s.above(w[0].0) != s.above(w[1].0))
+            .count();
+        s.multiple = crossings > 1;
+        // The strongest scan point on the target, or the first bracket going down.
+        let first = (0..scan.len()).find(|&i| s.close(scan[i].0) || s.above(scan[i].0));
+        let Some(i) = first else {
+            s.state = SearchState::Done(s.point_at(f64::NAN, (f64::NAN, f64::NAN)));
+            return s;
+        };
+        s.ill = (1..i).any(|j| {
+            let mu = scan[j].0;
+            mu >= (1.0 - NEAR_MISS) * target && mu >= scan[j - 1].0 && mu >= scan[j + 1].0
+        });
+        s.state = if s.close(scan[i].0) || i == 0 {
+            SearchState::Done(s.point_at(strengths[i], scan[i]))
         } else {
-            hi = mid;
-            at_hi = r;
+            SearchState::Bisect {
+                lo: strengths[i],
+                hi: strengths[i - 1],
+                at_lo: scan[i],
+                at_hi: scan[i - 1],
+                rounds: 0,
+            }
+        };
+        s
+    }
+
+    fn close(&self, mu: f64) -> bool {
+        (mu / self.target - 1.0).abs() <= DUCTILITY_TOL
+    }
+
+    fn above(&self, mu: f64) -> bool {
+        mu >= self.target
+    }
+
+    fn point_at(&self, fy_norm: f64, (mu, um): (f64, f64)) -> DuctilityPoint {
+        DuctilityPoint {
+            target_ductility: self.target,
+            fy_norm,
+            fy_mps2: fy_norm * self.f0,
+            uy_m: fy_norm * self.f0 / self.k,
+            um_m: um,
+            ductility: mu,
+            multiple_solutions: self.multiple,
+            ill_conditioned: self.ill,
         }
     }
-    // A jump in μ(f̄y): the end whose μ is nearer the target.
-    if (at_hi.0 - target).abs() <= (at_lo.0 - target).abs() {
-        point(hi, at_hi, multiple, ill)
-    } else {
-        point(lo, at_lo, multiple, ill)
+
+    /// The f̄y whose (μ, u_max) the next [`Search::update`] wants; None once done.
+    pub fn next_strength(&self) -> Option<f64> {
+        match self.state {
+            SearchState::Done(_) => None,
+            SearchState::Bisect { lo, hi, rounds, .. } => {
+                (rounds < MAX_BISECTIONS && hi / lo - 1.0 > 1e-12).then(|| (lo * hi).sqrt())
+            }
+        }
+    }
+
+    /// Takes (μ, u_max) at [`Search::next_strength`]'s f̄y.
+    pub fn update(&mut self, r: (f64, f64)) {
+        let SearchState::Bisect {
+            lo,
+            hi,
+            at_lo,
+            at_hi,
+            rounds,
+        } = self.state
+        else {
+            return;
+        };
+        let mid = (lo * hi).sqrt();
+        self.state = if self.close(r.0) {
+            SearchState::Done(self.point_at(mid, r))
+        } else if self.above(r.0) {
+            SearchState::Bisect {
+                lo: mid,
+                hi,
+                at_lo: r,
+                at_hi,
+                rounds: rounds + 1,
+            }
+        } else {
+            SearchState::Bisect {
+                lo,
+                hi: mid,
+                at_lo,
+                at_hi: r,
+                rounds: rounds + 1,
+            }
+        };
+    }
+
+    /// The point: the one found, or, where the bracket closed on a jump in μ(f̄y), the end
+    /// whose μ is nearer the target.
+    pub fn point(&self) -> DuctilityPoint {
+        match self.state {
+            SearchState::Done(p) => p,
+            SearchState::Bisect {
+                lo,
+                hi,
+                at_lo,
+                at_hi,
+                ..
+            } => {
+                if (at_hi.0 - self.target).abs() <= (at_lo.0 - self.target).abs() {
+                    self.point_at(hi, at_hi)
+                } else {
+                    self.point_at(lo, at_lo)
+                }
+            }
+        }
     }
 }

@@ -5,6 +5,8 @@
 //! - [`layout`]: the structs that cross to the GPU and the packing of a batch into them
 //!   (all records of a batch in one samples buffer, a span table, an oscillator table).
 //! - [`mirror`]: the f32 kernel in plain Rust, for tests on machines with no adapter.
+//! - [`inelastic`]: the inelastic kernel (shaders/inelastic.wgsl) on this device, for
+//!   [`crate::inelastic::gpu`].
 //! - [`pairs_layout`], [`pairs_mirror`]: the same for the pair kernel (shaders/pairs.wgsl):
 //!   both horizontal components' oscillators of one (pair, period, damping) per invocation
 //!   and the peak of the rotated response at every angle ([`PairBackend`]).
@@ -28,6 +30,7 @@
 pub mod adapter;
 pub mod history_layout;
 pub mod history_mirror;
+pub mod inelastic;
 pub mod layout;
 pub mod mirror;
 pub mod pairs_layout;
@@ -182,6 +185,9 @@ pub struct GpuBackend {
     pair_bind_layout: wgpu::BindGroupLayout,
     history_pipeline: wgpu::ComputePipeline,
     history_bind_layout: wgpu::BindGroupLayout,
+    /// The inelastic kernel (shaders/inelastic.wgsl), built on first use
+    /// ([`inelastic`]): an error is kept as its message.
+    inelastic: std::sync::OnceLock<Result<inelastic::InelasticPipeline, String>>,
     /// Whether the pair kernel skips the angle loop where no peak can grow (always, but
     /// for the tests that check the shortcut against every angle at every step).
     pair_shortcut: bool,
@@ -339,6 +345,7 @@ impl GpuBackend {
             pair_bind_layout,
             history_pipeline: history.0,
             history_bind_layout: history.1,
+            inelastic: std::sync::OnceLock::new(),
             pair_shortcut: true,
             loop_limit: summary
                 .is_software()
@@ -1157,6 +1164,8 @@ impl PairBackend for GpuBackend {
 
 #[cfg(test)]
 mod history_tests;
+#[cfg(test)]
+mod inelastic_tests;
 #[cfg(test)]
 mod pairs_tests;
 #[cfg(test)]
