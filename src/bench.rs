@@ -611,3 +611,28 @@ pub fn time_inelastic(
         seconds: best.as_secs_f64(),
     })
 }
+
+/// [`time_inelastic`] on the GPU kernel: the whole search (f0 on the host, the scan round,
+/// the bisection rounds, each with its upload and readback), best of `repeats`.
+pub fn time_inelastic_gpu(
+    gpu: &crate::response::gpu::GpuBackend,
+    records: &[Record],
+    grid: &OscillatorGrid,
+    opts: &crate::inelastic::SpectrumOptions,
+    repeats: usize,
+) -> Result<Figure, crate::inelastic::gpu::InelasticGpuError> {
+    let mut best = Duration::MAX;
+    let mut steps = 0;
+    for _ in 0..repeats.max(1) {
+        let t = Instant::now();
+        let out = gpu.inelastic_spectra(records, grid, opts)?;
+        best = best.min(t.elapsed());
+        steps = out.iter().map(|r| r.system_steps()).sum();
+        std::hint::black_box(out);
+    }
+    Ok(Figure {
+        label: "gpu".to_string(),
+        oscillator_steps: steps,
+        seconds: best.as_secs_f64(),
+    })
+}

@@ -139,6 +139,16 @@ const CHECKS: &[(&str, &[Precision], Check)] = &[
         BOTH,
         long_sub_stepped_record_matches_the_cpu,
     ),
+    (
+        "inelastic_kernel_matches_its_mirror",
+        BOTH,
+        inelastic_kernel_matches_its_mirror,
+    ),
+    (
+        "inelastic_spectra_match_the_cpu_reference",
+        BOTH,
+        inelastic_spectra_match_the_cpu_reference,
+    ),
 ];
 
 fn main() {
@@ -859,5 +869,165 @@ fn auto_finishes_pairs_on_the_cpu_after_device_loss(_: &'static GpuBackend) -> R
     if first.peaks != cpu || second.peaks != cpu || second.fallback.is_some() {
         return Err("after the fallback the pair batches must be the CPU's, reported once".into());
     }
+    Ok(())
+}
+
+/// Two sample records cut short (lavapipe is slow): El Centro's first 10 s (dt 0.02 s) and
+/// Chi-Chi TCU068's 20–30 s (dt 0.005 s, the pulse).
+fn short_inelastic_records() -> Vec<Record> {
+    let mut e = common::read("records/csv/elcentro_chopra.csv").remove(0);
+    e.accel_mps2.truncate(501);
+    let mut c = common::read("records/csv/Chi-Chi_1999_TCU068-090.csv").remove(0);
+    c.accel_mps2 = c.accel_mps2[4000..6001].to_vec();
+    vec![e, c]
+}
+
+/// The inelastic kernel runs what its mirror runs: u_max of every (record, period,
+/// hysteresis, strength) system. f64 to 1e-9 relative: the same operations, but a GPU
+/// compiler may fuse multiply-adds, and a branch test that rounding decides the other way
+/// moves a split by one piece of dt/2^30 (the mirror against the exact path agrees to
+/// 4e-10). f32 to 2e-3: there a flipped grazing yield changes the drift (the f32 mirror
+/// against the f64 one, src/inelastic/gpu/tests.rs, is 4e-4 at worst).
+fn inelastic_kernel_matches_its_mirror(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    use quakespec::grid::Oscillator;
+    use quakespec::inelastic::Hysteresis;
+    use quakespec::inelastic::gpu::layout::{self, Job};
+    use quakespec::inelastic::gpu::mirror::MirrorRunner;
+    use quakespec::inelastic::gpu::{InFloat, InelasticRunner};
+    use quakespec::response::gpu::inelastic::GpuInelastic;
+    fn check<F: InFloat>(gpu: &GpuBackend, tol: f64) -> Result<(), Failed> {
+        let recs = short_inelastic_records();
+        let oscs = [
+            Oscillator {
+                period_s: 0.3,
+                damping: 0.05,
+            },
+            Oscillator {
+                period_s: 1.0,
+                damping: 0.02,
+            },
+        ];
+        let accel: Vec<&[f64]> = recs.iter().map(|r| r.accel_mps2.as_slice()).collect();
+        let dts: Vec<f64> = recs.iter().map(|r| r.dt_s).collect();
+        let mut worst = 0.0f64;
+        for h in [Hysteresis::Epp, Hysteresis::Bilinear { alpha: 0.05 }] {
+            let tables = layout::tables::<F>(&dts, &oscs, h);
+            let mut jobs = Vec::new();
+            for record in 0..recs.len() {
+                for osc in 0..oscs.len() {
+                    for fy_mps2 in [0.2, 0.6, 2.0] {
+                        jobs.push(Job {
+                            record,
+                            osc,
+                            fy_mps2,
+                        });
+                    }
+                }
+            }
+            let got = GpuInelastic::<F>::new(gpu).run(&accel, &tables, &jobs)?;
+            let want = MirrorRunner::<F>::new(gpu.batch_limits(), gpu.steps_per_dispatch())
+                .run(&accel, &tables, &jobs)?;
+            for ((j, g), w) in jobs.iter().zip(&got).zip(&want) {
+                let e = (g.u_max_m - w.u_max_m).abs() / w.u_max_m;
+                worst = worst.max(e);
+                if !(e <= tol) {
+                    return Err(format!(
+                        "{} T={} ξ={} {h} fy={} m/s²: u_max kernel {} vs mirror {} (tolerance {tol:e})",
+                        recs[j.record].id,
+                        oscs[j.osc].period_s,
+                        oscs[j.osc].damping,
+                        j.fy_mps2,
+                        g.u_max_m,
+                        w.u_max_m
+                    )
+                    .into());
+                }
+            }
+        }
+        eprintln!(
+            "inelastic kernel {} vs mirror: worst u_max {worst:.2e} (tolerance {tol:e})",
+            F::WGSL
+        );
+        Ok(())
+    }
+    match gpu.precision() {
+        Precision::F32 => check::<f32>(gpu, 2e-3),
+        Precision::F64 => check::<f64>(gpu, 1e-9),
+    }
+}
+
+/// The GPU inelastic spectra against the CPU f64 reference (`cpu::compute`, root-found
+/// splits, exact peaks), 2 short sample records × 2 periods, EPP, targets μ = 2, 4 on a
+/// 21-point scan, and R = 4. f̄y to 1e-3 (f64) / 2e-2 (f32) relative where neither side
+/// flags the point ill-conditioned: the search stops anywhere within 0.1 % of μt, so two
+/// paths whose μ differ by ε can end one bisection apart, and yielding is a threshold, so
+/// rounding near it flips a branch and moves μ by more than ε; f32's μ differ by ~4e-4
+/// (above), which the slope dμ/df̄y turns into up to ~1e-2 of f̄y where μ(f̄y) is flat.
+fn inelastic_spectra_match_the_cpu_reference(gpu: &'static GpuBackend) -> Result<(), Failed> {
+    use quakespec::inelastic::cpu::{self, Parallelism};
+    use quakespec::inelastic::{Hysteresis, Scan, SpectrumOptions};
+    let recs = short_inelastic_records();
+    let grid = OscillatorGrid::new(vec![0.3, 1.0], vec![0.05])?;
+    let opts = SpectrumOptions {
+        hysteresis: Hysteresis::Epp,
+        method: quakespec::response::Method::Exact,
+        substeps: None,
+        scan: Scan {
+            points: 21,
+            floor: 0.05,
+        },
+        ductilities: vec![2.0, 4.0],
+        strength_reductions: vec![4.0],
+    };
+    let (tol_fy, tol_mu) = match gpu.precision() {
+        Precision::F32 => (2e-2, 2e-2),
+        Precision::F64 => (1e-3, 1e-6),
+    };
+    let got = gpu.inelastic_spectra(&recs, &grid, &opts)?;
+    let want = cpu::compute(&recs, &grid, &opts, Parallelism::Rayon)?;
+    let (mut worst, mut worst_mu) = (0.0f64, 0.0f64);
+    for (g, w) in got.iter().zip(&want) {
+        for (go, wo) in g.oscillators.iter().zip(&w.oscillators) {
+            for (gp, wp) in go.ductility.iter().zip(&wo.ductility) {
+                if gp.ill_conditioned || wp.ill_conditioned {
+                    continue;
+                }
+                let e = (gp.fy_norm / wp.fy_norm - 1.0).abs();
+                worst = worst.max(e);
+                if !(e <= tol_fy) {
+                    return Err(format!(
+                        "{} T={} ξ={} μt={}: f̄y gpu {} vs cpu {} (tolerance {tol_fy:e})",
+                        w.record_id,
+                        wo.period_s,
+                        wo.damping,
+                        wp.target_ductility,
+                        gp.fy_norm,
+                        wp.fy_norm
+                    )
+                    .into());
+                }
+            }
+            for (gp, wp) in go.strength.iter().zip(&wo.strength) {
+                let e = (gp.ductility / wp.ductility - 1.0).abs();
+                worst_mu = worst_mu.max(e);
+                if !(e <= tol_mu) {
+                    return Err(format!(
+                        "{} T={} ξ={} R={}: μ gpu {} vs cpu {} (tolerance {tol_mu:e})",
+                        w.record_id,
+                        wo.period_s,
+                        wo.damping,
+                        wp.strength_reduction,
+                        gp.ductility,
+                        wp.ductility
+                    )
+                    .into());
+                }
+            }
+        }
+    }
+    eprintln!(
+        "inelastic spectra gpu {} vs cpu: worst f̄y {worst:.2e} (tolerance {tol_fy:e}), constant-strength μ {worst_mu:.2e} (tolerance {tol_mu:e})",
+        gpu.precision()
+    );
     Ok(())
 }

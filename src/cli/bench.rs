@@ -377,10 +377,23 @@ fn run_inelastic(args: &BenchArgs) -> anyhow::Result<Outcome> {
             "reference" => (Parallelism::Serial, "reference (f64, serial, one thread)"),
             "cpu" => (Parallelism::Rayon, "cpu (f64, rayon)"),
             "gpu" => {
-                println!("gpu: no inelastic kernel yet, skipped");
+                let gpu = GpuBackend::new(args.precision).context("--backend gpu")?;
+                let desc = format!(
+                    "{} (dispatch rounds, upload and readback)",
+                    Backend::describe(&gpu)
+                );
+                let f = bench::time_inelastic_gpu(&gpu, &records, &grid, &opts, args.repeats)?;
+                println!(
+                    "{:<10} {:>10.3e} system-steps/s  ({} steps in {:.4} s)  {desc}",
+                    f.label,
+                    f.steps_per_s(),
+                    f.oscillator_steps,
+                    f.seconds
+                );
+                figures.push(f);
                 continue;
             }
-            other => anyhow::bail!("--backend '{other}': measure reference or cpu"),
+            other => anyhow::bail!("--backend '{other}': measure reference, cpu or gpu"),
         };
         let f = bench::time_inelastic(name, &records, &grid, &opts, par, args.repeats)?;
         println!(
@@ -400,6 +413,9 @@ fn run_inelastic(args: &BenchArgs) -> anyhow::Result<Outcome> {
     };
     if let (Some(r), Some(c)) = (of("reference"), of("cpu")) {
         println!("cpu / reference: {:.1}x", c / r);
+    }
+    if let (Some(c), Some(g)) = (of("cpu"), of("gpu")) {
+        println!("gpu / cpu: {:.2}x", g / c);
     }
     Ok(Outcome::AllGood)
 }

@@ -1,8 +1,8 @@
 //! `quakespec inelastic RECORD... --out DIR`: constant-ductility and constant-strength
 //! spectra of yielding oscillators (docs/INELASTIC.md), written as DIR/inelastic.csv. A
 //! subcommand of its own rather than options of `compute`: compute's batching, resume and
-//! GPU selection are built around the elastic backends, and the inelastic search has no
-//! GPU kernel yet.
+//! GPU selection are built around the elastic backends. `--backend gpu` runs the systems on
+//! the inelastic kernel (shaders/inelastic.wgsl; exact method only).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -13,6 +13,7 @@ use quakespec::inelastic::cpu::{self, Parallelism};
 use quakespec::inelastic::{Hysteresis, Scan, SpectrumOptions};
 use quakespec::output::{InelasticCsv, WholeFile};
 use quakespec::response::Method;
+use quakespec::response::gpu::{GpuBackend, Precision};
 use quakespec::run::collect::read_records;
 
 use super::Outcome;
@@ -56,6 +57,15 @@ pub struct InelasticArgs {
     /// The weakest f̄y the scan reaches (R = 1/floor).
     #[arg(long, default_value_t = 0.01)]
     pub scan_floor: f64,
+    /// Where the yielding systems run: cpu (f64, rayon) or gpu (wgpu, shaders/inelastic.wgsl:
+    /// the strength scan in one round of dispatches, the bisections in further rounds;
+    /// --method exact only).
+    #[arg(long, default_value = "cpu", value_parser = ["cpu", "gpu"])]
+    pub backend: String,
+    /// Precision of the GPU kernel: f32 (everywhere) or f64 (where the adapter has
+    /// SHADER_F64).
+    #[arg(long, default_value = "f32")]
+    pub precision: Precision,
     #[command(flatten)]
     pub read: ReadArgs,
 }
@@ -127,8 +137,19 @@ pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
             Outcome::NothingComputed
         });
     }
+    let gpu = match args.backend.as_str() {
+        "gpu" => Some(GpuBackend::new(args.precision).context("--backend gpu")?),
+        _ => None,
+    };
     let t = Instant::now();
-    let spectra = cpu::compute(&records, &grid, &opts, Parallelism::Rayon)?;
+    let spectra = match &gpu {
+        Some(g) => g.inelastic_spectra(&records, &grid, &opts)?,
+        None => cpu::compute(&records, &grid, &opts, Parallelism::Rayon)?,
+    };
+    let backend = match &gpu {
+        Some(g) => format!("gpu {}", g.precision()),
+        None => "cpu".to_string(),
+    };
     let seconds = t.elapsed().as_secs_f64();
     let steps: u64 = spectra.iter().map(|r| r.system_steps()).sum();
     let path = args.out.join("inelastic.csv");
@@ -145,7 +166,7 @@ pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
         .filter(|p| p.multiple_solutions)
         .count();
     println!(
-        "{} records x {} oscillators, {hysteresis}, {}: {steps} system-steps in {seconds:.2} s ({:.3e}/s); {flagged} points with several solutions (the largest strength reported)",
+        "{} records x {} oscillators, {hysteresis}, {}, {backend}: {steps} system-steps in {seconds:.2} s ({:.3e}/s); {flagged} points with several solutions (the largest strength reported)",
         records.len(),
         grid.len(),
         args.method,
