@@ -213,9 +213,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 let acc1 = -ag1 - o.c * v1 - o.kb * (w0 + dw);
                 let exv = cubic_extreme(sg * s.v, sg * acc0, sg * v1, sg * acc1, h);
                 if testing && !refine {
-                    if sg * v1 <= F(0.0) {
-                        change = true;
-                    } else if exv.kind == 1u && exv.value <= F(0.0) {
+                    if sg * v1 <= F(0.0) || (exv.kind == 1u && exv.value <= F(0.0)) {
                         change = true;
                     } else if exv.kind == 2u && j < o.ext_level {
                         refine = true;

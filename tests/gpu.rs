@@ -930,7 +930,7 @@ fn inelastic_kernel_matches_its_mirror(gpu: &'static GpuBackend) -> Result<(), F
             for ((j, g), w) in jobs.iter().zip(&got).zip(&want) {
                 let e = (g.u_max_m - w.u_max_m).abs() / w.u_max_m;
                 worst = worst.max(e);
-                if !(e <= tol) {
+                if e.is_nan() || e > tol {
                     return Err(format!(
                         "{} T={} ξ={} {h} fy={} m/s²: u_max kernel {} vs mirror {} (tolerance {tol:e})",
                         recs[j.record].id,
@@ -994,7 +994,7 @@ fn inelastic_spectra_match_the_cpu_reference(gpu: &'static GpuBackend) -> Result
                 }
                 let e = (gp.fy_norm / wp.fy_norm - 1.0).abs();
                 worst = worst.max(e);
-                if !(e <= tol_fy) {
+                if e.is_nan() || e > tol_fy {
                     return Err(format!(
                         "{} T={} ξ={} μt={}: f̄y gpu {} vs cpu {} (tolerance {tol_fy:e})",
                         w.record_id,
@@ -1010,7 +1010,7 @@ fn inelastic_spectra_match_the_cpu_reference(gpu: &'static GpuBackend) -> Result
             for (gp, wp) in go.strength.iter().zip(&wo.strength) {
                 let e = (gp.ductility / wp.ductility - 1.0).abs();
                 worst_mu = worst_mu.max(e);
-                if !(e <= tol_mu) {
+                if e.is_nan() || e > tol_mu {
                     return Err(format!(
                         "{} T={} ξ={} R={}: μ gpu {} vs cpu {} (tolerance {tol_mu:e})",
                         w.record_id,

@@ -112,3 +112,76 @@ fn refuses_a_ductility_below_one_and_an_unknown_hysteresis() {
         .failure()
         .stderr(predicate::str::contains("unknown hysteresis 'trilinear'"));
 }
+
+/// `--backend gpu` writes the same file as the CPU to the search's tolerance: f̄y to 1e-3
+/// (the bisection stops anywhere within 0.1 % of μt; docs/INELASTIC.md, "The GPU kernel").
+/// Where this machine has no adapter the GPU run must fail saying so, and the comparison
+/// is skipped with a printed reason, unless QUAKESPEC_REQUIRE_GPU=1.
+#[test]
+fn gpu_backend_writes_the_cpu_spectra() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |backend: &str| {
+        let out = dir.path().join(backend);
+        let a = qs()
+            .arg("inelastic")
+            .arg(elcentro())
+            .args(["--out"])
+            .arg(&out)
+            .args([
+                "--periods",
+                "0.5",
+                "--ductility",
+                "2",
+                "--scan-points",
+                "11",
+            ])
+            .args(["--backend", backend, "--precision", "f64"])
+            .assert();
+        (a, out.join("inelastic.csv"))
+    };
+    let (cpu, cpu_csv) = run("cpu");
+    cpu.success();
+    let (gpu, gpu_csv) = run("gpu");
+    let o = gpu.get_output().clone();
+    if !o.status.success() {
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        let no_adapter = err.contains("no GPU adapter") || err.contains("lacks SHADER_F64");
+        assert!(no_adapter, "--backend gpu failed: {err}");
+        assert!(!common::gpu_required(), "QUAKESPEC_REQUIRE_GPU=1: {err}");
+        eprintln!("skipped: no f64 adapter here ({err})");
+        return;
+    }
+    let (hc, rc) = read_csv(&cpu_csv);
+    let (hg, rg) = read_csv(&gpu_csv);
+    assert_eq!(hc, hg);
+    let col = hc.iter().position(|h| h == "fy_norm").unwrap();
+    assert_eq!(rc.len(), rg.len());
+    for (c, g) in rc.iter().zip(&rg) {
+        let (fc, fg) = (num(&c[col]), num(&g[col]));
+        assert!(
+            (fg / fc - 1.0).abs() < 1e-3,
+            "row {c:?}: f̄y gpu {fg} vs cpu {fc}"
+        );
+    }
+}
+
+/// The GPU kernel integrates the exact branches only: Newmark on it is refused, saying
+/// to use the CPU.
+#[test]
+fn gpu_backend_refuses_newmark() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = qs()
+        .arg("inelastic")
+        .arg(elcentro())
+        .args(["--out"])
+        .arg(dir.path().join("o"))
+        .args(["--periods", "0.5", "--ductility", "2"])
+        .args(["--backend", "gpu", "--method", "newmark-average"])
+        .assert()
+        .failure();
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(
+        err.contains("--backend cpu") || err.contains("no GPU adapter"),
+        "{err}"
+    );
+}

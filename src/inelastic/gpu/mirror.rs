@@ -62,10 +62,8 @@ pub fn dispatch<F: InFloat>(
     systems: &[InSystem<F>],
     states: &mut [InState<F>],
 ) {
-    for i in 0..params.n_osc as usize {
-        states[i] = main(
-            l, i, params, samples, spans, oscs, levels, systems, states[i],
-        );
+    for (i, st) in states.iter_mut().enumerate().take(params.n_osc as usize) {
+        *st = main(l, i, params, samples, spans, oscs, levels, systems, *st);
     }
 }
 
@@ -161,9 +159,7 @@ fn main<F: InFloat>(
                 let acc1 = -ag1 - o.c * v1 - o.kb * (w0 + dw);
                 let exv = cubic_extreme(sg * s.v, sg * acc0, sg * v1, sg * acc1, h);
                 if testing && !refine {
-                    if sg * v1 <= zero {
-                        change = true;
-                    } else if exv.kind == 1 && exv.value <= zero {
+                    if sg * v1 <= zero || (exv.kind == 1 && exv.value <= zero) {
                         change = true;
                     } else if exv.kind == 2 && j < o.ext_level {
                         refine = true;
