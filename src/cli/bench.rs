@@ -59,7 +59,8 @@ pub struct BenchArgs {
     /// Measure inelastic spectra instead (constant ductility 1, 1.5, 2, 4, 6, 8 by the
     /// exact-branch integrator, EPP unless --hysteresis), in system-steps/s (one strength
     /// of one oscillator advanced one record step) on --records records (default here 8)
-    /// × 10 periods 0.1–5 s at 5 %: the reference (serial) and cpu (rayon) side by side.
+    /// × 10 periods 0.1–5 s at 5 %: the reference (serial), cpu (rayon) and gpu (the
+    /// inelastic kernel at --precision, the whole search timed) side by side.
     #[arg(long)]
     pub inelastic: bool,
     /// Hysteresis for --inelastic: epp or bilinear:ALPHA.
