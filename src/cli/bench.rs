@@ -59,7 +59,8 @@ pub struct BenchArgs {
     /// Measure inelastic spectra instead (constant ductility 1, 1.5, 2, 4, 6, 8 by the
     /// exact-branch integrator, EPP unless --hysteresis), in system-steps/s (one strength
     /// of one oscillator advanced one record step) on --records records (default here 8)
-    /// × 10 periods 0.1–5 s at 5 %: the reference (serial) and cpu (rayon) side by side.
+    /// × 10 periods 0.1–5 s at 5 %: the reference (serial), cpu (rayon) and gpu (the
+    /// inelastic kernel at --precision, the whole search timed) side by side.
     #[arg(long)]
     pub inelastic: bool,
     /// Hysteresis for --inelastic: epp or bilinear:ALPHA.
@@ -377,10 +378,23 @@ fn run_inelastic(args: &BenchArgs) -> anyhow::Result<Outcome> {
             "reference" => (Parallelism::Serial, "reference (f64, serial, one thread)"),
             "cpu" => (Parallelism::Rayon, "cpu (f64, rayon)"),
             "gpu" => {
-                println!("gpu: no inelastic kernel yet, skipped");
+                let gpu = GpuBackend::new(args.precision).context("--backend gpu")?;
+                let desc = format!(
+                    "{} (dispatch rounds, upload and readback)",
+                    Backend::describe(&gpu)
+                );
+                let f = bench::time_inelastic_gpu(&gpu, &records, &grid, &opts, args.repeats)?;
+                println!(
+                    "{:<10} {:>10.3e} system-steps/s  ({} steps in {:.4} s)  {desc}",
+                    f.label,
+                    f.steps_per_s(),
+                    f.oscillator_steps,
+                    f.seconds
+                );
+                figures.push(f);
                 continue;
             }
-            other => anyhow::bail!("--backend '{other}': measure reference or cpu"),
+            other => anyhow::bail!("--backend '{other}': measure reference, cpu or gpu"),
         };
         let f = bench::time_inelastic(name, &records, &grid, &opts, par, args.repeats)?;
         println!(
@@ -400,6 +414,9 @@ fn run_inelastic(args: &BenchArgs) -> anyhow::Result<Outcome> {
     };
     if let (Some(r), Some(c)) = (of("reference"), of("cpu")) {
         println!("cpu / reference: {:.1}x", c / r);
+    }
+    if let (Some(c), Some(g)) = (of("cpu"), of("gpu")) {
+        println!("gpu / cpu: {:.2}x", g / c);
     }
     Ok(Outcome::AllGood)
 }

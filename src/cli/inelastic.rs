@@ -5,6 +5,8 @@
 //! .svg). `compute --ductility/--strength-reduction` writes the same inelastic.csv as a
 //! stage of a batch run (resume, shards); this command reads its records at once and adds
 //! the plots and the suite. The two share their options ([`super::inelastic_args`]).
+//! `--backend gpu` runs the systems on the inelastic kernel (shaders/inelastic.wgsl; exact
+//! method only).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -18,6 +20,7 @@ use quakespec::output::{InelasticCsv, InelasticSuiteCsv, RunLayout, WholeFile};
 use quakespec::plot::inelastic::{inelastic_suite_svg, record_inelastic_svg};
 use quakespec::plot::{Image, PlotFormat, RecordLabel};
 use quakespec::response::Method;
+use quakespec::response::gpu::{GpuBackend, Precision};
 use quakespec::run::collect::read_records;
 
 use super::Outcome;
@@ -56,6 +59,15 @@ pub struct InelasticArgs {
     /// each damping) for the suite's geometric-mean PGA and PGV.
     #[arg(long)]
     pub tc: Option<f64>,
+    /// Where the yielding systems run: cpu (f64, rayon) or gpu (wgpu, shaders/inelastic.wgsl:
+    /// the strength scan in one round of dispatches, the bisections in further rounds;
+    /// --method exact only).
+    #[arg(long, default_value = "cpu", value_parser = ["cpu", "gpu"])]
+    pub backend: String,
+    /// Precision of the GPU kernel: f32 (everywhere) or f64 (where the adapter has
+    /// SHADER_F64).
+    #[arg(long, default_value = "f32")]
+    pub precision: Precision,
     #[command(flatten)]
     pub read: ReadArgs,
 }
@@ -109,8 +121,19 @@ pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
             Outcome::NothingComputed
         });
     }
+    let gpu = match args.backend.as_str() {
+        "gpu" => Some(GpuBackend::new(args.precision).context("--backend gpu")?),
+        _ => None,
+    };
     let t = Instant::now();
-    let spectra = cpu::compute(&records, &grid, &opts, Parallelism::Rayon)?;
+    let spectra = match &gpu {
+        Some(g) => g.inelastic_spectra(&records, &grid, &opts)?,
+        None => cpu::compute(&records, &grid, &opts, Parallelism::Rayon)?,
+    };
+    let backend = match &gpu {
+        Some(g) => format!("gpu {}", g.precision()),
+        None => "cpu".to_string(),
+    };
     let seconds = t.elapsed().as_secs_f64();
     let steps: u64 = spectra.iter().map(|r| r.system_steps()).sum();
     let layout = RunLayout::new(&args.out);
@@ -182,7 +205,7 @@ pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
         .filter(|p| p.multiple_solutions)
         .count();
     println!(
-        "{} records x {} oscillators, {hysteresis}, {}: {steps} system-steps in {seconds:.2} s ({:.3e}/s); {flagged} points with several solutions (the largest strength reported)",
+        "{} records x {} oscillators, {hysteresis}, {}, {backend}: {steps} system-steps in {seconds:.2} s ({:.3e}/s); {flagged} points with several solutions (the largest strength reported)",
         records.len(),
         grid.len(),
         args.method,

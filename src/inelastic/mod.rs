@@ -8,12 +8,14 @@
 //! - [`spectrum`]: the strength search (a scan of f̄y, then bisection on the bracket with
 //!   the largest strength) and the constant-strength runs, for one oscillator.
 //! - [`lockstep`]: the fast CPU backend: many systems of one record advanced side by side.
+//! - [`gpu`]: the same on the GPU (a WGSL kernel of dyadic propagators), and its mirror.
 //! - [`cpu`]: the same over records × periods × dampings, serial (the reference) or on
 //!   rayon's pool (side by side).
 //! - [`suite`]: statistics of the constant-ductility spectra over a suite of records, and
 //!   the Tc of the Newmark–Hall R–μ–T relation they are compared with.
 
 pub mod cpu;
+pub mod gpu;
 pub mod lockstep;
 pub mod newmark;
 pub mod oscillator;

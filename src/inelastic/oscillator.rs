@@ -293,7 +293,7 @@ const INV_FACTORIAL: [f64; PHI_TERMS + 3] = {
 const PHI_TERMS_BELOW: [(f64, usize); 4] = [(1e-3, 6), (1e-2, 8), (0.1, 12), (0.5, PHI_TERMS)];
 
 /// φ1, φ2, φ3 at x ≤ 0 (module docs): a series below |x| = 1/2, else from expm1.
-fn phis(x: f64) -> (f64, f64, f64) {
+pub(crate) fn phis(x: f64) -> (f64, f64, f64) {
     let ax = x.abs();
     if ax < 0.5 {
         let terms = PHI_TERMS_BELOW
