@@ -975,6 +975,7 @@ fn inelastic_spectra_match_the_cpu_reference(gpu: &'static GpuBackend) -> Result
         scan: Scan {
             points: 21,
             floor: 0.05,
+            ..Scan::default()
         },
         ductilities: vec![2.0, 4.0],
         strength_reductions: vec![4.0],

@@ -305,6 +305,8 @@ fn refuses_a_tc_below_tb_before_computing() {
         .failure()
         .stderr(predicate::str::contains("--tc 0.1"));
     assert!(!dir.path().join("inelastic.csv").exists());
+}
+
 /// `--backend gpu` writes the same file as the CPU to the search's tolerance: f̄y to 1e-3
 /// (the bisection stops anywhere within 0.1 % of μt; docs/INELASTIC.md, "The GPU kernel").
 /// Where this machine has no adapter the GPU run must fail saying so, and the comparison

@@ -101,7 +101,9 @@ mod tests {
     use super::*;
     use crate::inelastic::Hysteresis;
     use crate::inelastic::suite::InelasticSuiteRow;
+    use crate::output::RunLayout;
     use crate::stats::summarize;
+    use std::path::PathBuf;
 
     #[test]
     fn rows_per_measure_with_the_relation_beside_ry() {
