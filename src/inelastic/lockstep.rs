@@ -358,22 +358,12 @@ pub fn record_spectra(
         }
         let (u0, f0, k) = (spectra.u0_m, spectra.f0_mps2, k_of(spectra));
         for &r in &opts.strength_reductions {
-            let fy_norm = 1.0 / r;
-            let (mu, um) = if r <= 1.0 {
-                (u0 * k / (fy_norm * f0), u0)
-            } else {
+            let point = StrengthPoint::at(r, u0, f0, k, || {
                 let (&(jo, _), res) = strength_results.next().expect("a run per R > 1");
                 debug_assert_eq!(jo, o);
                 res
-            };
-            spectra.strength.push(StrengthPoint {
-                strength_reduction: r,
-                fy_norm,
-                fy_mps2: fy_norm * f0,
-                uy_m: fy_norm * f0 / k,
-                um_m: um,
-                ductility: mu,
             });
+            spectra.strength.push(point);
         }
     }
     out

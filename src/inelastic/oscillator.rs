@@ -539,8 +539,8 @@ impl ExactOscillator {
         }
     }
 
-    /// A step that [`Self::whole_step`] could not take whole: searched for branch changes
-    /// and split at each.
+    /// A step that [`Self::whole_step`] could not take whole (it is called only then):
+    /// searched for branch changes and split at each.
     #[inline(never)]
     fn split_step(
         &self,
@@ -567,44 +567,7 @@ impl ExactOscillator {
         loop {
             match branch {
                 Branch::Elastic => {
-                    let shift = (1.0 - alpha) * up;
-                    if tau == 0.0 {
-                        // The whole step: the recurrence, then a proof that |u − u_p|
-                        // stayed below u_y inside, or the slow search.
-                        let w0 = u - shift;
-                        let (w1, v1) = crate::response::reference::step(
-                            &self.elastic_a,
-                            &self.elastic_c,
-                            (w0, v),
-                            a0,
-                            a1,
-                        );
-                        let g1 = w1 + shift - up;
-                        let level = uy - alpha * up.abs();
-                        let inside = g1.abs() < uy
-                            && level > 0.0
-                            && (!self.elastic.may_peak_inside(
-                                Quantity::Displacement,
-                                (w0, v),
-                                (w1, v1),
-                                a0,
-                                a1,
-                            ) || !self.elastic.exceeds(
-                                Quantity::Displacement,
-                                w0,
-                                v,
-                                a0,
-                                a1,
-                                level,
-                            ));
-                        if inside {
-                            if r.yield_excursions == 0 {
-                                r.u_max_m = self.elastic_peak(r.u_max_m, (w0, v), (w1, v1), a0, a1);
-                            }
-                            (u, v) = (w1 + shift, v1);
-                            break;
-                        }
-                    }
+                    // (At τ = 0, advance() has tried the whole step by whole_step.)
                     let prep = self.prepare(branch, up, (u, v), a0 + slope * tau, slope);
                     let start = self.state(&prep, 0.0);
                     let eval = |t: f64| {
@@ -656,12 +619,6 @@ impl ExactOscillator {
                     }
                 }
                 Branch::Yielding(sigma) => {
-                    if tau == 0.0
-                        && let Some((u1, v1)) = self.yielding_full_step(sigma, (u, v), a0, a1)
-                    {
-                        (u, v) = (u1, v1);
-                        break;
-                    }
                     let prep = self.prepare(branch, up, (u, v), a0 + slope * tau, slope);
                     let start = self.state(&prep, 0.0);
                     let eval = |t: f64| {

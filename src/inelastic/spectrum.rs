@@ -145,6 +145,29 @@ pub struct StrengthPoint {
     pub ductility: f64,
 }
 
+impl StrengthPoint {
+    /// The constant-strength point of R (f̄y = 1/R) for an oscillator of elastic peak u0
+    /// (m), f0 = k·u0 (m/s²) and k (1/s²); `yielded` gives (μ, u_max) of the system at
+    /// fy = f0/R and is called only where R > 1: R ≤ 1 never yields (f̄y ≥ 1), and its
+    /// response is the elastic one.
+    pub fn at(r: f64, u0: f64, f0: f64, k: f64, yielded: impl FnOnce() -> (f64, f64)) -> Self {
+        let fy_norm = 1.0 / r;
+        let (mu, um) = if r <= 1.0 {
+            (u0 * k / (fy_norm * f0), u0)
+        } else {
+            yielded()
+        };
+        StrengthPoint {
+            strength_reduction: r,
+            fy_norm,
+            fy_mps2: fy_norm * f0,
+            uy_m: fy_norm * f0 / k,
+            um_m: um,
+            ductility: mu,
+        }
+    }
+}
+
 /// Both spectra of one oscillator under one record.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OscillatorSpectra {
@@ -263,21 +286,8 @@ pub fn oscillator_spectra(
         }
     }
     for &r in &opts.strength_reductions {
-        let fy_norm = 1.0 / r;
-        let (mu, um) = if r <= 1.0 {
-            // Never yields (f̄y ≥ 1): the elastic response itself.
-            (u0 * k / (fy_norm * f0), u0)
-        } else {
-            mu_at(fy_norm)
-        };
-        out.strength.push(StrengthPoint {
-            strength_reduction: r,
-            fy_norm,
-            fy_mps2: fy_norm * f0,
-            uy_m: fy_norm * f0 / k,
-            um_m: um,
-            ductility: mu,
-        });
+        out.strength
+            .push(StrengthPoint::at(r, u0, f0, k, || mu_at(1.0 / r)));
     }
     out.system_steps = system_steps;
     out

@@ -332,20 +332,10 @@ pub fn compute_with<R: InelasticRunner>(
         }
         let mut yr = runs[scan_n..].iter();
         for &r in &opts.strength_reductions {
-            let fy_norm = 1.0 / r;
-            let (mu, um) = if r <= 1.0 {
-                (s.u0_m * k / (fy_norm * f0), s.u0_m)
-            } else {
-                mu_of(o, opts, fy_norm, f0, yr.next().expect("one run per R > 1"))
-            };
-            s.strength.push(StrengthPoint {
-                strength_reduction: r,
-                fy_norm,
-                fy_mps2: fy_norm * f0,
-                uy_m: fy_norm * f0 / k,
-                um_m: um,
-                ductility: mu,
+            let point = StrengthPoint::at(r, s.u0_m, f0, k, || {
+                mu_of(o, opts, 1.0 / r, f0, yr.next().expect("one run per R > 1"))
             });
+            s.strength.push(point);
         }
     }
 
