@@ -47,14 +47,7 @@ pub fn compute(
     parallelism: Parallelism,
 ) -> Result<Vec<RecordSpectra>, InelasticError> {
     opts.validate()?;
-    for osc in grid.oscillators() {
-        if osc.period_s.is_nan() || osc.period_s <= 0.0 {
-            return Err(InelasticError::Period(osc.period_s));
-        }
-        if !(0.0..1.0).contains(&osc.damping) {
-            return Err(InelasticError::Damping(osc.damping));
-        }
-    }
+    SpectrumOptions::check_grid(grid)?;
     let oscs: Vec<_> = grid.oscillators().collect();
     let flat: Vec<OscillatorSpectra> = match (parallelism, opts.method) {
         (Parallelism::Serial, _) | (Parallelism::Rayon, Method::NewmarkAverage) => {

@@ -18,7 +18,7 @@
 //! one side-by-side run, each system the one [`super::spectrum::oscillator_spectra`] would
 //! run, so the spectra are bit for bit the same.
 
-use super::oscillator::{ExactOscillator, Hysteresis, Lane, LaneTerms, Response, System};
+use super::oscillator::{ExactOscillator, Lane, LaneTerms, Response, System};
 use super::spectrum::{OscillatorSpectra, Search, SpectrumOptions, StrengthPoint};
 use crate::grid::Oscillator;
 
@@ -234,17 +234,7 @@ pub fn record_spectra(
     // reaches, whatever the hysteresis).
     let elastic: Vec<ExactOscillator> = oscs
         .iter()
-        .map(|o| {
-            ExactOscillator::new(
-                System {
-                    period_s: o.period_s,
-                    damping: o.damping,
-                    hysteresis: Hysteresis::Epp,
-                    fy_mps2: f64::INFINITY,
-                },
-                dt_s,
-            )
-        })
+        .map(|o| ExactOscillator::new(System::elastic(o.period_s, o.damping), dt_s))
         .collect();
     let mut out: Vec<OscillatorSpectra> = run_side_by_side(&elastic, accel_mps2)
         .iter()
@@ -293,7 +283,7 @@ pub fn record_spectra(
     let strength_results = run_round(&mut out, &strength_jobs);
     // The scan, one point a round for every oscillator still scanning.
     let strengths = opts.scan.strengths();
-    let top = opts.ductilities.iter().fold(1.0_f64, |m, &d| m.max(d));
+    let stop = opts.scan_stop_ductility();
     let mut scans: Vec<Vec<(f64, f64)>> = vec![Vec::new(); oscs.len()];
     let mut scanning: Vec<usize> = if opts.ductilities.is_empty() {
         Vec::new()
@@ -309,11 +299,7 @@ pub fn record_spectra(
         for (&o, r) in scanning.iter().zip(&rs) {
             scans[o].push(*r);
         }
-        scanning.retain(|&o| {
-            scans[o]
-                .last()
-                .is_some_and(|r| r.0 < opts.scan.stop_factor * top)
-        });
+        scanning.retain(|&o| scans[o].last().is_some_and(|r| r.0 < stop));
     }
     // The searches, one bisection a round for every (oscillator, target) still searching.
     let mut searches: Vec<(usize, Search)> = (0..oscs.len())

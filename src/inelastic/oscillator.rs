@@ -131,6 +131,17 @@ pub struct System {
 }
 
 impl System {
+    /// The elastic system of (T, ξ): a strength no force reaches, so every step stays in
+    /// the elastic branch (how f0 is computed: the same integrator, the same peak reading).
+    pub fn elastic(period_s: f64, damping: f64) -> Self {
+        System {
+            period_s,
+            damping,
+            hysteresis: Hysteresis::Epp,
+            fy_mps2: f64::INFINITY,
+        }
+    }
+
     /// k/m = ω², 1/s².
     pub fn k_per_kg(&self) -> f64 {
         let w = coefficients::omega(self.period_s);

@@ -99,6 +99,28 @@ pub struct SpectrumOptions {
 }
 
 impl SpectrumOptions {
+    /// The μ at which the strength scan stops ([`Scan::stop_factor`] times the largest
+    /// target): every driver (reference, side by side, GPU) reads its scan up to the first
+    /// point at or above it.
+    pub fn scan_stop_ductility(&self) -> f64 {
+        let top = self.ductilities.iter().fold(1.0_f64, |m, &d| m.max(d));
+        self.scan.stop_factor * top
+    }
+
+    /// Periods > 0 and dampings in [0, 1) for every oscillator of `grid`, as the
+    /// integrators need them.
+    pub fn check_grid(grid: &crate::grid::OscillatorGrid) -> Result<(), InelasticError> {
+        for osc in grid.oscillators() {
+            if osc.period_s.is_nan() || osc.period_s <= 0.0 {
+                return Err(InelasticError::Period(osc.period_s));
+            }
+            if !(0.0..1.0).contains(&osc.damping) {
+                return Err(InelasticError::Damping(osc.damping));
+            }
+        }
+        Ok(())
+    }
+
     /// The options checked: targets ≥ 1, R > 0, a method with an inelastic integrator.
     pub fn validate(&self) -> Result<(), InelasticError> {
         for &m in &self.ductilities {
@@ -200,13 +222,7 @@ pub fn elastic_peak_m(
 ) -> f64 {
     match opts.method {
         Method::NewmarkAverage => {
-            let sys = System {
-                period_s,
-                damping,
-                hysteresis: Hysteresis::Epp,
-                fy_mps2: f64::INFINITY,
-            };
-            NewmarkOscillator::new(sys, dt_s, opts.substeps)
+            NewmarkOscillator::new(System::elastic(period_s, damping), dt_s, opts.substeps)
                 .run(accel_mps2)
                 .u_max_m
         }
@@ -217,13 +233,9 @@ pub fn elastic_peak_m(
             // yield, so f̄y = 1 reaches u_y exactly once. (The reference spectra's
             // `oscillator_peaks` gives the same peak to rounding but also reads the velocity
             // and acceleration peaks: perf put a fifth of the run there.)
-            let sys = System {
-                period_s,
-                damping,
-                hysteresis: Hysteresis::Epp,
-                fy_mps2: f64::INFINITY,
-            };
-            ExactOscillator::new(sys, dt_s).run(accel_mps2).u_max_m
+            ExactOscillator::new(System::elastic(period_s, damping), dt_s)
+                .run(accel_mps2)
+                .u_max_m
         }
     }
 }
@@ -270,12 +282,12 @@ pub fn oscillator_spectra(
     };
     if !opts.ductilities.is_empty() {
         let strengths = opts.scan.strengths();
-        let top = opts.ductilities.iter().fold(1.0_f64, |m, &d| m.max(d));
+        let stop = opts.scan_stop_ductility();
         let mut scan: Vec<(f64, f64)> = Vec::with_capacity(strengths.len());
         for &f in &strengths {
             let r = mu_at(f);
             scan.push(r);
-            if r.0 >= opts.scan.stop_factor * top {
+            if r.0 >= stop {
                 break;
             }
         }

@@ -209,14 +209,7 @@ fn validate(grid: &OscillatorGrid, opts: &SpectrumOptions) -> Result<(), Inelast
         ))
         .into());
     }
-    for osc in grid.oscillators() {
-        if osc.period_s.is_nan() || osc.period_s <= 0.0 {
-            return Err(InelasticError::Period(osc.period_s).into());
-        }
-        if !(0.0..1.0).contains(&osc.damping) {
-            return Err(InelasticError::Damping(osc.damping).into());
-        }
-    }
+    SpectrumOptions::check_grid(grid)?;
     Ok(())
 }
 
@@ -281,6 +274,7 @@ pub fn compute_with<R: InelasticRunner>(
 
     // Round 0: the scan of every live oscillator, and the constant-strength rows.
     let strengths = opts.scan.strengths();
+    let scan_stop = opts.scan_stop_ductility();
     let scan_n = if opts.ductilities.is_empty() {
         0
     } else {
@@ -320,9 +314,8 @@ pub fn compute_with<R: InelasticRunner>(
                 .map(|(&f, r)| mu_of(o, opts, f, f0, r))
                 .collect();
             // The whole scan ran in one dispatch; the search reads it where the CPU's
-            // stops (Scan::stop_factor), so both search the same points.
-            let top = opts.ductilities.iter().fold(1.0_f64, |m, &d| m.max(d));
-            if let Some(i) = scan.iter().position(|r| r.0 >= opts.scan.stop_factor * top) {
+            // stops (SpectrumOptions::scan_stop_ductility), so both search the same points.
+            if let Some(i) = scan.iter().position(|r| r.0 >= scan_stop) {
                 scan.truncate(i + 1);
             }
             let scanned = &strengths[..scan.len()];
