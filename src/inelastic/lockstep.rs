@@ -21,6 +21,7 @@
 use super::oscillator::{ExactOscillator, Lane, LaneTerms, Response, System};
 use super::spectrum::{OscillatorSpectra, Search, SpectrumOptions, StrengthPoint};
 use crate::grid::Oscillator;
+use crate::response::within_step::{ScreenTerms, hermite_bound_u, plastic_velocity_low};
 
 /// Systems a group advances side by side: one AVX-512 register of f64, two of AVX2.
 pub const LANES: usize = 8;
@@ -141,23 +142,24 @@ fn run_group_body(group: &[ExactOscillator], accel: &[f64]) -> Vec<Response> {
             let acc0 = -ws_c[i] * v[i] - ws_k[i] * w0 - a0;
             let acc1 = -ws_c[i] * v1 - ws_k[i] * w1 - a1;
             let may_peak = v[i] * v1 <= 0.0 || acc0 * acc1 <= 0.0;
-            // WithinStep::exceeds's energy bound on max |w| over the step (the split into
-            // the particular solution P + Q·τ and a free vibration): where it is at most
-            // the level, exceeds is false whatever its Taylor bound says.
-            let s_ws = (a1 - a0) * ws_inv_h[i];
-            let q = -s_ws * ws_inv_k[i];
-            let pp = -(a0 + ws_c[i] * q) * ws_inv_k[i];
-            let (y0, y0p) = (w0 - pp, v[i] - q);
-            let lin = pp.abs().max((pp + q * ws_h[i]).abs());
-            let free = (y0 * y0 + y0p * y0p * ws_inv_k[i]).sqrt();
-            let scale = lin + free + w0.abs();
-            let energy = lin + free + margin[i] * scale;
+            // The Hermite bound on max |w| over the step, as whole_step and elastic_peak
+            // compute it (where it is at most the level, the step stays elastic whatever
+            // the other bounds say).
+            let screen = ScreenTerms {
+                two_xi_omega: ws_c[i],
+                omega2: ws_k[i],
+                inv_omega2: ws_inv_k[i],
+                h_s: ws_h[i],
+                inv_h_s: ws_inv_h[i],
+                margin: margin[i],
+            };
+            let bound = hermite_bound_u(&screen, (w0, v[i]), (w1, v1), a0, a1);
             // The peak before the first yield, as elastic_peak raises it: by the step's
             // end, the inside ruled out by the same bound.
             let end_peak = umax[i].max(w1.abs());
             let elastic_ok = g1.abs() < uy[i]
                 && level > 0.0
-                && (!may_peak || (energy <= level && (!fresh[i] || energy <= end_peak)));
+                && (!may_peak || (bound <= level && (!fresh[i] || bound <= end_peak)));
             // The EPP plastic branch's whole step (yielding_full_step, α = 0).
             let s = sigma[i];
             let g0 = -a0 - s * fy[i];
@@ -165,7 +167,10 @@ fn run_group_body(group: &[ExactOscillator], accel: &[f64]) -> Vec<Response> {
             let pv1 = p[3][i] * v[i] + p[4][i] * g0 - p[5][i] * slope;
             let pacc0 = g0 - c[i] * v[i];
             let pacc1 = -a1 - s * fy[i] - c[i] * pv1;
-            let plastic_ok = s * pv1 > 0.0 && pacc0 * pacc1 > 0.0;
+            let plastic_ok = s * pv1 > 0.0
+                && (pacc0 * pacc1 > 0.0
+                    || plastic_velocity_low(s, (v[i], pacc0), (pv1, pacc1), c[i], slope, dt_s)
+                        > 0.0);
             let elastic = s == 0.0;
             let ok = simple[i] && if elastic { elastic_ok } else { plastic_ok };
             let (nu, nv) = if elastic {

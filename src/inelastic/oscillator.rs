@@ -52,7 +52,7 @@
 
 use crate::grid::Oscillator;
 use crate::response::coefficients::{self, Coefficients};
-use crate::response::within_step::{Quantity, Start, WithinStep};
+use crate::response::within_step::{Quantity, Start, WithinStep, plastic_velocity_low};
 
 use super::InelasticError;
 
@@ -516,6 +516,10 @@ impl ExactOscillator {
                 );
                 let g1 = w1 + shift - up;
                 let level = uy - alpha * up.abs();
+                // |w| ≤ level over the step: no extremum inside, or a bound below the level
+                // (the Hermite bound first: after an excursion the elastic vibration's
+                // crests come within a fraction of a percent of the level, where only it
+                // is tight enough).
                 let inside = g1.abs() < uy
                     && level > 0.0
                     && (!self.elastic.may_peak_inside(
@@ -524,9 +528,10 @@ impl ExactOscillator {
                         (w1, v1),
                         a0,
                         a1,
-                    ) || !self
-                        .elastic
-                        .exceeds(Quantity::Displacement, w0, v, a0, a1, level));
+                    ) || self.elastic.hermite_bound_u((w0, v), (w1, v1), a0, a1) <= level
+                        || !self
+                            .elastic
+                            .exceeds(Quantity::Displacement, w0, v, a0, a1, level));
                 if !inside {
                     return false;
                 }
@@ -718,6 +723,7 @@ impl ExactOscillator {
         if self
             .elastic
             .may_peak_inside(Quantity::Displacement, x0, x1, a0, a1)
+            && self.elastic.hermite_bound_u(x0, x1, a0, a1) > p
             && self
                 .elastic
                 .exceeds(Quantity::Displacement, x0.0, x0.1, a0, a1, p)
@@ -753,13 +759,24 @@ impl ExactOscillator {
                 let p = &self.plastic_full;
                 let u1 = u + p[0] * v + p[1] * g0 - p[2] * s;
                 let v1 = p[3] * v + p[4] * g0 - p[5] * s;
-                (
-                    u1,
-                    v1,
+                let (acc0, acc1) = (
                     g0 - self.c * v,
                     -a1 - sigma * self.sys.fy_mps2 - self.c * v1,
-                    1,
-                )
+                );
+                // u' may turn inside and yet keep its sign: the Hermite bound proves it
+                // (within_step::plastic_velocity_low; without it three in five of the
+                // steps searched here found no unloading, measured on the bench).
+                let keeps_sign = sigma * v1 > 0.0
+                    && (acc0 * acc1 > 0.0
+                        || plastic_velocity_low(
+                            sigma,
+                            (v, acc0),
+                            (v1, acc1),
+                            self.c,
+                            s,
+                            self.dt_s,
+                        ) > 0.0);
+                return keeps_sign.then_some((u1, v1));
             }
             Some(hd) => {
                 let d = -sigma * (1.0 - self.alpha) * self.uy / self.alpha;
