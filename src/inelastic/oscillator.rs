@@ -222,15 +222,26 @@ pub struct Lane {
 
 impl Lane {
     /// From rest, elastic.
+    pub(crate) const AT_REST: Lane = Lane {
+        u: 0.0,
+        v: 0.0,
+        up: 0.0,
+        branch: Branch::Elastic,
+        up_start: 0.0,
+        r: Response {
+            u_max_m: 0.0,
+            yield_excursions: 0,
+            hysteretic_energy_jpkg: 0.0,
+            plastic_m: 0.0,
+            u_end_m: 0.0,
+            v_end_mps: 0.0,
+            splits: 0,
+        },
+    };
+
+    /// From rest, elastic.
     pub fn at_rest() -> Self {
-        Lane {
-            u: 0.0,
-            v: 0.0,
-            up: 0.0,
-            branch: Branch::Elastic,
-            up_start: 0.0,
-            r: Response::default(),
-        }
+        Self::AT_REST
     }
 }
 
