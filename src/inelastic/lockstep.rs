@@ -260,7 +260,7 @@ fn run_group_body(
         let (a0, a1) = (accel[k], accel[k + 1]);
         // As yielding_full_step computes it.
         let slope = (a1 - a0) / dt_s;
-        // Pass 1, every lane: both branches' whole steps and the cheap tests.
+        // Pass 1: the elastic branch's whole step and cheap tests for every lane.
         let mut w0 = [0.0_f64; LANES];
         let (mut w1, mut v1, mut pu1, mut pv1) =
             ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
@@ -280,15 +280,20 @@ fn run_group_body(
             let acc1 = -ws_c[i] * v1[i] - ws_k[i] * w1[i] - a1;
             may_peak[i] = v[i] * v1[i] <= 0.0 || acc0 * acc1 <= 0.0;
             cheap_e[i] = g1.abs() < uy[i] && level > 0.0;
-            // The EPP plastic branch's whole step (yielding_full_step, α = 0).
-            let s = sigma[i];
-            let g0 = -a0 - s * fy[i];
-            pu1[i] = u[i] + p[0][i] * v[i] + p[1][i] * g0 - p[2][i] * slope;
-            pv1[i] = p[3][i] * v[i] + p[4][i] * g0 - p[5][i] * slope;
-            pacc0[i] = g0 - c[i] * v[i];
-            pacc1[i] = -a1 - s * fy[i] - c[i] * pv1[i];
-            need_e[i] = s == 0.0 && cheap_e[i] && may_peak[i];
-            need_p[i] = s != 0.0 && s * pv1[i] > 0.0 && pacc0[i] * pacc1[i] <= 0.0;
+            need_e[i] = sigma[i] == 0.0 && cheap_e[i] && may_peak[i];
+        }
+        // The EPP plastic branch's whole step (yielding_full_step, α = 0), where some lane
+        // is yielding (zeros elsewhere: no lane reads them then).
+        if sigma.iter().any(|&s| s != 0.0) {
+            for i in 0..LANES {
+                let s = sigma[i];
+                let g0 = -a0 - s * fy[i];
+                pu1[i] = u[i] + p[0][i] * v[i] + p[1][i] * g0 - p[2][i] * slope;
+                pv1[i] = p[3][i] * v[i] + p[4][i] * g0 - p[5][i] * slope;
+                pacc0[i] = g0 - c[i] * v[i];
+                pacc1[i] = -a1 - s * fy[i] - c[i] * pv1[i];
+                need_p[i] = s != 0.0 && s * pv1[i] > 0.0 && pacc0[i] * pacc1[i] <= 0.0;
+            }
         }
         // Pass 2, only where some lane needs it (its square roots and divisions are most of
         // a step's cost): the Hermite bound on max |w| over the step, as whole_step and
