@@ -113,74 +113,67 @@ fn run_from(
             c.resize(at + group.len(), Vec::new());
             &mut c[at..]
         });
-        out.extend(run_group(group, st, accel_mps2, cps));
+        out.extend(run_group(GroupRun {
+            group,
+            starts: st,
+            accel: accel_mps2,
+            checkpoints: cps,
+        }));
     }
     out
 }
 
-type Checkpoints<'a> = Option<&'a mut [Vec<Checkpoint>]>;
+/// One group's run: at most [`LANES`] systems, their starts, the record, and where to
+/// leave the systems' checkpoints (round 0).
+struct GroupRun<'a> {
+    group: &'a [ExactOscillator],
+    starts: &'a [Start],
+    accel: &'a [f64],
+    checkpoints: Option<&'a mut [Vec<Checkpoint>]>,
+}
 
 #[cfg(target_arch = "x86_64")]
-fn run_group(
-    group: &[ExactOscillator],
-    st: &[Start],
-    accel: &[f64],
-    cps: Checkpoints,
-) -> Vec<Response> {
+fn run_group(run: GroupRun) -> Vec<Response> {
     if std::arch::is_x86_feature_detected!("avx512f") {
         // SAFETY: the feature was detected on this CPU just above.
-        unsafe { run_group_avx512(group, st, accel, cps) }
+        unsafe { run_group_avx512(run) }
     } else if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: as above.
-        unsafe { run_group_avx2(group, st, accel, cps) }
+        unsafe { run_group_avx2(run) }
     } else {
-        run_group_body(group, st, accel, cps)
+        run_group_body(run)
     }
 }
 
 #[cfg(not(target_arch = "x86_64"))]
-fn run_group(
-    group: &[ExactOscillator],
-    st: &[Start],
-    accel: &[f64],
-    cps: Checkpoints,
-) -> Vec<Response> {
-    run_group_body(group, st, accel, cps)
+fn run_group(run: GroupRun) -> Vec<Response> {
+    run_group_body(run)
 }
 
 // No "fma" among the features: Rust never contracts a·b + c into a fused multiply-add by
 // itself, and the lanes must round exactly as the reference does.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn run_group_avx512(
-    group: &[ExactOscillator],
-    st: &[Start],
-    accel: &[f64],
-    cps: Checkpoints,
-) -> Vec<Response> {
-    run_group_body(group, st, accel, cps)
+unsafe fn run_group_avx512(run: GroupRun) -> Vec<Response> {
+    run_group_body(run)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn run_group_avx2(
-    group: &[ExactOscillator],
-    st: &[Start],
-    accel: &[f64],
-    cps: Checkpoints,
-) -> Vec<Response> {
-    run_group_body(group, st, accel, cps)
+unsafe fn run_group_avx2(run: GroupRun) -> Vec<Response> {
+    run_group_body(run)
 }
 
-/// One group of at most [`LANES`] systems. Lanes past the group's end repeat its first
+/// One group of at most [`LANES`] systems. Lanes past the group's end repeat its last
 /// system and are never read.
 #[inline(always)]
-fn run_group_body(
-    group: &[ExactOscillator],
-    starts: &[Start],
-    accel: &[f64],
-    mut cps: Checkpoints,
-) -> Vec<Response> {
+fn run_group_body(run: GroupRun) -> Vec<Response> {
+    let GroupRun {
+        group,
+        starts,
+        accel,
+        checkpoints: mut cps,
+    } = run;
     let n = group.len();
     assert!(n > 0 && n <= LANES, "a group holds 1 to {LANES} systems");
     let dt_s = group[0].lane_terms().dt_s;
@@ -243,6 +236,7 @@ fn run_group_body(
     // lane the vector loop cannot vouch for (not simple) never shares its steps.
     let mut reach: [f64; LANES] =
         std::array::from_fn(|i| if simple[i] { 0.0 } else { f64::INFINITY });
+    let recording = cps.is_some();
     let first = begin.iter().take(n).copied().min().unwrap_or(0);
     for k in first..accel.len().saturating_sub(1) {
         if let Some(cps) = cps.as_deref_mut()
@@ -343,7 +337,6 @@ fn run_group_body(
             // A lane not started yet keeps its state and needs no fallback.
             let active = k >= begin[i];
             let ok = simple[i] && if elastic { elastic_ok } else { plastic_ok };
-            reach[i] = reach[i].max(w1[i].abs().max(if may_peak[i] { bound[i] } else { 0.0 }));
             let (nu, nv) = if elastic {
                 (w1[i] + one_minus_alpha[i] * up[i], v1[i])
             } else {
@@ -362,6 +355,12 @@ fn run_group_body(
             v[i] = if update { nv } else { v[i] };
             umax[i] = if update { peak } else { umax[i] };
             taken[i] = ok || !active;
+        }
+        if recording {
+            for i in 0..LANES {
+                let z = w1[i].abs().max(if may_peak[i] { bound[i] } else { 0.0 });
+                reach[i] = reach[i].max(z);
+            }
         }
         for i in 0..n {
             if taken[i] {
