@@ -12,9 +12,10 @@
 //! [`ExactOscillator::run`] ends (tested); what is left to the reference is only what this
 //! test cannot prove.
 //!
-//! A step's vector work is done in passes: both branches' whole steps and the cheap tests
-//! for every lane, then the Hermite bounds (square roots and divisions, most of a step's
-//! cost) only in a step where some lane's test needs them, then the decisions.
+//! A step's vector work is done in passes: the elastic whole step and the cheap tests for
+//! every lane; the EPP plastic whole step, and the Hermite bounds (square roots and
+//! divisions, most of a step's cost), only in a step where some lane needs them; then the
+//! decisions.
 //!
 //! The strength search is run in rounds ([`record_spectra`]): the elastic peaks of every
 //! oscillator; then scan point i of every oscillator still scanning; then one bisection of
