@@ -396,16 +396,11 @@ pub fn record_spectra(
     opts: &SpectrumOptions,
 ) -> Vec<OscillatorSpectra> {
     let steps = accel_mps2.len().saturating_sub(1) as u64;
-    let system = |o: &Oscillator, fy_mps2: f64| {
-        ExactOscillator::new(
-            System {
-                period_s: o.period_s,
-                damping: o.damping,
-                hysteresis: opts.hysteresis,
-                fy_mps2,
-            },
-            dt_s,
-        )
+    let system = |o: &Oscillator, fy_mps2: f64| System {
+        period_s: o.period_s,
+        damping: o.damping,
+        hysteresis: opts.hysteresis,
+        fy_mps2,
     };
     // Round 0: the elastic peaks (spectrum::elastic_peak_m: EPP with a strength no force
     // reaches, whatever the hysteresis).
@@ -439,19 +434,22 @@ pub fn record_spectra(
     // unchanged (Checkpoint), the systems ordered by that step so that a group's lanes
     // start close together (a lane not started yet still costs its group the vector work).
     let run_round = |out: &mut Vec<OscillatorSpectra>, jobs: &[(usize, f64)]| {
-        let systems: Vec<ExactOscillator> = jobs
+        let systems: Vec<System> = jobs
             .iter()
             .map(|&(o, fy_norm)| system(&oscs[o], fy_norm * out[o].f0_mps2))
             .collect();
         let starts: Vec<Start> = jobs
             .iter()
             .zip(&systems)
-            .map(|(&(o, _), sys)| Start::from_checkpoints(&checkpoints[o], sys.system().uy_m()))
+            .map(|(&(o, _), sys)| Start::from_checkpoints(&checkpoints[o], sys.uy_m()))
             .collect();
         let mut order: Vec<usize> = (0..jobs.len()).collect();
         order.sort_by_key(|&j| starts[j].step);
-        let sorted_systems: Vec<ExactOscillator> =
-            order.iter().map(|&j| systems[j].clone()).collect();
+        // Prepared in the order they run (each once: the preparation builds tables).
+        let sorted_systems: Vec<ExactOscillator> = order
+            .iter()
+            .map(|&j| ExactOscillator::new(systems[j], dt_s))
+            .collect();
         let sorted_starts: Vec<Start> = order.iter().map(|&j| starts[j]).collect();
         let mut rs = vec![Response::default(); jobs.len()];
         for (&j, r) in order
@@ -465,7 +463,7 @@ pub fn record_spectra(
             .zip(rs)
             .map(|((&(o, _), sys), r)| {
                 out[o].system_steps += steps;
-                (r.u_max_m / sys.system().uy_m(), r.u_max_m)
+                (r.u_max_m / sys.uy_m(), r.u_max_m)
             })
             .collect::<Vec<_>>()
     };

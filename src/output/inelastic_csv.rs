@@ -77,34 +77,29 @@ fn write_record_rows<W: std::io::Write>(
             fmt_f64(osc.damping),
             fmt_f64(osc.period_s),
         ];
+        // fy_norm, r_y, ay_g, uy_m, um_m, ductility: the columns both kinds of row fill.
+        let system = |fy_norm: f64, fy_mps2: f64, uy_m: f64, um_m: f64, ductility: f64| {
+            [
+                num(fy_norm),
+                num(1.0 / fy_norm),
+                num(fy_mps2 / G_MPS2),
+                num(uy_m),
+                num(um_m),
+                num(ductility),
+            ]
+        };
         for p in &osc.ductility {
             let mut row = head.to_vec();
-            row.extend([
-                fmt_f64(p.target_ductility),
-                num(p.fy_norm),
-                num(1.0 / p.fy_norm),
-                num(p.fy_mps2 / G_MPS2),
-                num(p.uy_m),
-                num(p.um_m),
-                num(p.ductility),
-                p.multiple_solutions.to_string(),
-                String::new(),
-            ]);
+            row.push(fmt_f64(p.target_ductility));
+            row.extend(system(p.fy_norm, p.fy_mps2, p.uy_m, p.um_m, p.ductility));
+            row.extend([p.multiple_solutions.to_string(), String::new()]);
             w.write_record(&row)?;
         }
         for p in &osc.strength {
             let mut row = head.to_vec();
-            row.extend([
-                String::new(),
-                num(p.fy_norm),
-                num(1.0 / p.fy_norm),
-                num(p.fy_mps2 / G_MPS2),
-                num(p.uy_m),
-                num(p.um_m),
-                num(p.ductility),
-                String::new(),
-                fmt_f64(p.strength_reduction),
-            ]);
+            row.push(String::new());
+            row.extend(system(p.fy_norm, p.fy_mps2, p.uy_m, p.um_m, p.ductility));
+            row.extend([String::new(), fmt_f64(p.strength_reduction)]);
             w.write_record(&row)?;
         }
     }
