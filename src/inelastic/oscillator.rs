@@ -251,6 +251,9 @@ struct State {
     u: f64,
     v: f64,
     acc: f64,
+    /// u''' from the branch's equation of motion differentiated once (the input's slope
+    /// s): what Newton's method needs to find a zero of u''.
+    jerk: f64,
 }
 
 /// One yielding oscillator prepared for records sampled at `dt_s`: everything that does
@@ -596,14 +599,15 @@ impl ExactOscillator {
                 Branch::Elastic => {
                     // (At τ = 0, advance() has tried the whole step by whole_step.)
                     let prep = self.prepare(branch, up, (u, v), a0 + slope * tau, slope);
-                    let start = self.state(&prep, 0.0);
+                    let start = self.start_state(&prep, (u, v));
+                    let states = Evaluated::new(self, &prep, h - tau);
                     let eval = |t: f64| {
-                        let s = self.state(&prep, t);
-                        [s.u - up, s.v, s.acc]
+                        let s = states.recall(t);
+                        [s.u - up, s.v, s.acc, s.jerk]
                     };
                     let found = first_crossing(
                         &eval,
-                        [start.u - up, start.v, start.acc],
+                        [start.u - up, start.v, start.acc, start.jerk],
                         h - tau,
                         self.pieces(self.elastic_wd, h - tau),
                         true,
@@ -613,7 +617,7 @@ impl ExactOscillator {
                     );
                     match found {
                         Some(t) => {
-                            let s = self.state(&prep, t);
+                            let s = states.recall(t);
                             let g = s.u - up;
                             let sigma = g.signum();
                             if let Some(ev) = events.as_deref_mut() {
@@ -634,7 +638,7 @@ impl ExactOscillator {
                             up_start = up;
                         }
                         None => {
-                            let s = self.state(&prep, h - tau);
+                            let s = states.recall(h - tau);
                             if tau == 0.0 && r.yield_excursions == 0 {
                                 // A whole elastic step before the first yield (u_p = 0).
                                 r.u_max_m =
@@ -647,15 +651,16 @@ impl ExactOscillator {
                 }
                 Branch::Yielding(sigma) => {
                     let prep = self.prepare(branch, up, (u, v), a0 + slope * tau, slope);
-                    let start = self.state(&prep, 0.0);
+                    let start = self.start_state(&prep, (u, v));
+                    let states = Evaluated::new(self, &prep, h - tau);
                     let eval = |t: f64| {
-                        let s = self.state(&prep, t);
-                        [sigma * s.v, sigma * s.acc, 0.0]
+                        let s = states.recall(t);
+                        [sigma * s.v, sigma * s.acc, sigma * s.jerk, 0.0]
                     };
                     let wd = self.hard.as_ref().map_or(0.0, |hd| hd.wd);
                     let found = first_crossing(
                         &eval,
-                        [sigma * start.v, sigma * start.acc, 0.0],
+                        [sigma * start.v, sigma * start.acc, sigma * start.jerk, 0.0],
                         h - tau,
                         self.pieces(wd, h - tau),
                         false,
@@ -665,7 +670,7 @@ impl ExactOscillator {
                     );
                     match found {
                         Some(t) => {
-                            let s = self.state(&prep, t);
+                            let s = states.recall(t);
                             if let Some(ev) = events.as_deref_mut() {
                                 ev.push(Event {
                                     step: k,
@@ -686,7 +691,7 @@ impl ExactOscillator {
                             r.splits += 1;
                         }
                         None => {
-                            let s = self.state(&prep, h - tau);
+                            let s = states.recall(h - tau);
                             (u, v) = (s.u, s.v);
                             break;
                         }
@@ -839,16 +844,37 @@ impl ExactOscillator {
         Prepared { kind, a0, s }
     }
 
+    /// The state at the prepared branch start (u0, v0) itself, from the equation of motion
+    /// (what [`Self::state`] at t = 0 gives to rounding, without a closed-form evaluation).
+    fn start_state(&self, p: &Prepared, (u0, v0): (f64, f64)) -> State {
+        let (acc, stiffness) = match p.kind {
+            BranchStart::Elastic { d, .. } => (-p.a0 - self.c * v0 - self.k * (u0 - d), self.k),
+            BranchStart::Hardening { d, .. } => {
+                let kb = self.alpha * self.k;
+                (-p.a0 - self.c * v0 - kb * (u0 - d), kb)
+            }
+            BranchStart::Plastic { g0, .. } => (g0 - self.c * v0, 0.0),
+        };
+        State {
+            u: u0,
+            v: v0,
+            acc,
+            jerk: -p.s - self.c * acc - stiffness * v0,
+        }
+    }
+
     /// The state at time t after the prepared branch start.
     fn state(&self, p: &Prepared, t: f64) -> State {
         let a_t = p.a0 + p.s * t;
         match p.kind {
             BranchStart::Elastic { start, d } => {
                 let (w, v) = self.elastic.state_from(&start, t);
+                let acc = -a_t - self.c * v - self.k * w;
                 State {
                     u: w + d,
                     v,
-                    acc: -a_t - self.c * v - self.k * w,
+                    acc,
+                    jerk: -p.s - self.c * acc - self.k * v,
                 }
             }
             BranchStart::Hardening { start, d } => {
@@ -857,10 +883,12 @@ impl ExactOscillator {
                     .as_ref()
                     .expect("a hardening branch has its solution");
                 let (w, v) = hd.within.state_from(&start, t);
+                let acc = -a_t - self.c * v - self.alpha * self.k * w;
                 State {
                     u: w + d,
                     v,
-                    acc: -a_t - self.c * v - self.alpha * self.k * w,
+                    acc,
+                    jerk: -p.s - self.c * acc - self.alpha * self.k * v,
                 }
             }
             BranchStart::Plastic { u0, v0, g0 } => {
@@ -870,10 +898,12 @@ impl ExactOscillator {
                 // e^x = 1 + x·φ1(x): no exp call in the search's inner loop.
                 let v = v0 * (1.0 + x * p1) + g0 * t * p1 - s * t * t * p2;
                 let u = u0 + v0 * t * p1 + g0 * t * t * p2 - s * t * t * t * p3;
+                let acc = g0 - s * t - self.c * v;
                 State {
                     u,
                     v,
-                    acc: g0 - s * t - self.c * v,
+                    acc,
+                    jerk: -s - self.c * acc,
                 }
             }
         }
@@ -914,6 +944,51 @@ impl Lane {
     }
 }
 
+/// A split search's closed-form states ([`ExactOscillator::state`]), keeping the two the
+/// step goes on from: the last instant evaluated (where a root search stops,
+/// [`root_newton`]) and the branch's end of the step (where nothing is found), so that
+/// neither is evaluated twice. Each evaluation is a series of up to ~20 terms or exp, sin
+/// and cos; with the start taken from the equation of motion ([`ExactOscillator::
+/// start_state`]) this leaves ~7 evaluations a split step where there were ~12 (counted
+/// on `bench --inelastic`).
+struct Evaluated<'a> {
+    osc: &'a ExactOscillator,
+    prep: &'a Prepared,
+    len: f64,
+    last: std::cell::Cell<Option<(f64, State)>>,
+    end: std::cell::Cell<Option<State>>,
+}
+
+impl<'a> Evaluated<'a> {
+    fn new(osc: &'a ExactOscillator, prep: &'a Prepared, len: f64) -> Self {
+        Evaluated {
+            osc,
+            prep,
+            len,
+            last: std::cell::Cell::new(None),
+            end: std::cell::Cell::new(None),
+        }
+    }
+
+    fn at(&self, t: f64) -> State {
+        let s = self.osc.state(self.prep, t);
+        self.last.set(Some((t, s)));
+        if t == self.len {
+            self.end.set(Some(s));
+        }
+        s
+    }
+
+    /// The state at t, evaluated again only if t is neither of the kept instants.
+    fn recall(&self, t: f64) -> State {
+        match (self.last.get(), self.end.get()) {
+            (Some((lt, s)), _) if lt == t => s,
+            (_, Some(s)) if t == self.len => s,
+            _ => self.at(t),
+        }
+    }
+}
+
 /// A branch's start as [`ExactOscillator::prepare`] leaves it.
 #[derive(Debug, Clone, Copy)]
 enum BranchStart {
@@ -934,7 +1009,10 @@ struct Prepared {
 
 /// The first t in (0, len] where `crossed(g(t))`, with g not crossed at 0 (or on the
 /// boundary and moving away from it), to within `tol`; `level(g)` is the value a crossing
-/// ending at g passed. `eval(t)` = [g, g', g''].
+/// ending at g passed. `eval(t)` = [g, g', g'', g'''] (g''' read only with `two_level`).
+/// Every zero is found by Newton's method in a bracket ([`root_newton`]) with the next
+/// derivative: with g'' (a derivative of 0 made every step of the plastic branch's g'
+/// search a bisection, ~33 evaluations to the tolerance, measured) and with g''' for g''.
 ///
 /// `two_level`: g'' has at most one simple zero in each of `pieces` equal pieces, so
 /// cutting there leaves g' monotone, and cutting at g''s zero leaves g monotone.
@@ -942,8 +1020,8 @@ struct Prepared {
 /// a monotone part g crosses exactly when its end does.
 #[allow(clippy::too_many_arguments)]
 fn first_crossing(
-    eval: &dyn Fn(f64) -> [f64; 3],
-    at0: [f64; 3],
+    eval: &dyn Fn(f64) -> [f64; 4],
+    at0: [f64; 4],
     len: f64,
     pieces: usize,
     two_level: bool,
@@ -962,7 +1040,17 @@ fn first_crossing(
         let mut second = [prev; 3];
         let mut n2 = 1;
         if two_level && prev.1[2] * end.1[2] < 0.0 {
-            let m = root(&|x| eval(x)[2], prev.0, prev.1[2], end.0, end.1[2], tol);
+            let m = root_newton(
+                &|x| {
+                    let e = eval(x);
+                    (e[2], e[3])
+                },
+                prev.0,
+                prev.1[2],
+                end.0,
+                end.1[2],
+                tol,
+            );
             second[n2] = (m, eval(m));
             n2 += 1;
         }
@@ -1024,8 +1112,9 @@ fn first_crossing(
 /// A zero of a monotone f in [a, b] (f(a)·f(b) < 0) to `tol`, f' known: Newton's method
 /// kept inside the bracket (Press et al., Numerical Recipes, 3rd ed., §9.4, `rtsafe`): a
 /// Newton step where it stays strictly inside the bracket and at least halves the step
-/// before it, else bisection. It stops once a step is ≤ `tol` (after a Newton step the
-/// error is of the order of that step squared; after a bisection, within the step). On the
+/// before it, else bisection. It stops once a step is ≤ `tol` and returns the point it
+/// last evaluated, which is within that step of the zero (its state is at hand to the
+/// caller, [`Evaluated`]; the step's end would be closer, but is not evaluated). On the
 /// split searches this needs 3–4 evaluations where regula falsi needed 8–12 (each a closed-
 /// form state with exp, sin and cos), measured with perf as most of the inelastic run time.
 fn root_newton(f: &dyn Fn(f64) -> (f64, f64), a: f64, fa: f64, b: f64, fb: f64, tol: f64) -> f64 {
@@ -1042,6 +1131,7 @@ fn root_newton(f: &dyn Fn(f64) -> (f64, f64), a: f64, fa: f64, b: f64, fb: f64, 
         if fx == 0.0 {
             return x;
         }
+        let evaluated = x;
         if fx < 0.0 {
             lo = x;
         } else {
@@ -1058,48 +1148,12 @@ fn root_newton(f: &dyn Fn(f64) -> (f64, f64), a: f64, fa: f64, b: f64, fb: f64, 
             dx = fx / dfx;
             x = newton;
         }
+        // The point just evaluated is within the step about to be taken of the zero (to
+        // first order after a Newton step; inside the bracket after a bisection), so it
+        // is returned: its state is at hand ([`Evaluated`]), the next point's is not.
         if dx.abs() <= tol || (hi - lo).abs() <= tol {
-            return x;
+            return evaluated;
         }
     }
     x
-}
-
-/// A zero of f in [a, b] (f(a)·f(b) < 0) to `tol`: regula falsi in its Illinois form
-/// (Dowell & Jarratt 1971, BIT 11), bisecting whenever the last step failed to halve the
-/// bracket, so the bracket shrinks at least as fast as bisection's every two steps.
-fn root(f: &dyn Fn(f64) -> f64, mut a: f64, mut fa: f64, mut b: f64, mut fb: f64, tol: f64) -> f64 {
-    let mut width_before = f64::INFINITY;
-    let mut last = 0_i8;
-    for _ in 0..300 {
-        let width = b - a;
-        if width <= tol {
-            break;
-        }
-        let mut x = a - fa * width / (fb - fa);
-        if !(x > a && x < b) || width > 0.5 * width_before {
-            x = 0.5 * (a + b);
-        }
-        width_before = width;
-        let fx = f(x);
-        if fx == 0.0 {
-            return x;
-        }
-        if (fx < 0.0) == (fa < 0.0) {
-            a = x;
-            fa = fx;
-            if last == 1 {
-                fb *= 0.5;
-            }
-            last = 1;
-        } else {
-            b = x;
-            fb = fx;
-            if last == 2 {
-                fa *= 0.5;
-            }
-            last = 2;
-        }
-    }
-    0.5 * (a + b)
 }
