@@ -1045,10 +1045,8 @@ fn first_crossing(
                     let e = eval(x);
                     (e[2], e[3])
                 },
-                prev.0,
-                prev.1[2],
-                end.0,
-                end.1[2],
+                (prev.0, prev.1[2], prev.1[3]),
+                (end.0, end.1[2], end.1[3]),
                 tol,
             );
             second[n2] = (m, eval(m));
@@ -1066,10 +1064,8 @@ fn first_crossing(
                         let e = eval(x);
                         (e[1], e[2])
                     },
-                    a.0,
-                    a.1[1],
-                    b.0,
-                    b.1[1],
+                    (a.0, a.1[1], a.1[2]),
+                    (b.0, b.1[1], b.1[2]),
                     tol,
                 );
                 cuts[n] = (m, eval(m));
@@ -1096,10 +1092,8 @@ fn first_crossing(
                         let e = eval(x);
                         (e[0] - lv, e[1])
                     },
-                    a.0,
-                    fa,
-                    b.0,
-                    fb,
+                    (a.0, fa, a.1[1]),
+                    (b.0, fb, b.1[1]),
                     tol,
                 ));
             }
@@ -1107,6 +1101,33 @@ fn first_crossing(
         prev = end;
     }
     None
+}
+
+/// The first guess of [`root_newton`]: the zero of the cubic Hermite interpolant of f on
+/// [a, b] (f and f' at both ends, which the searches have), by three Newton steps on the
+/// cubic from the regula falsi point, kept in the bracket. The cubic is within
+/// h⁴/384·max|f''''| of f, so the guess starts Newton's method a step or two closer to
+/// the zero than regula falsi does. Returns the regula falsi point where the cubic's steps
+/// fail.
+fn hermite_zero((a, fa, da): (f64, f64, f64), (b, fb, db): (f64, f64, f64)) -> f64 {
+    let w = b - a;
+    let falsi = fa / (fa - fb);
+    // On x = (t − a)/w ∈ [0, 1]: H = fa + d0·x + c2·x² + c3·x³.
+    let (d0, d1) = (w * da, w * db);
+    let delta = fb - fa;
+    let c2 = 3.0 * delta - 2.0 * d0 - d1;
+    let c3 = d0 + d1 - 2.0 * delta;
+    let mut x = falsi;
+    for _ in 0..3 {
+        let hx = fa + x * (d0 + x * (c2 + x * c3));
+        let dhx = d0 + x * (2.0 * c2 + x * 3.0 * c3);
+        x = (x - hx / dhx).clamp(0.0, 1.0);
+    }
+    if x.is_finite() && x > 0.0 && x < 1.0 {
+        a + x * w
+    } else {
+        a + falsi * w
+    }
 }
 
 /// A zero of a monotone f in [a, b] (f(a)·f(b) < 0) to `tol`, f' known: Newton's method
@@ -1117,10 +1138,15 @@ fn first_crossing(
 /// caller, [`Evaluated`]; the step's end would be closer, but is not evaluated). On the
 /// split searches this needs 3–4 evaluations where regula falsi needed 8–12 (each a closed-
 /// form state with exp, sin and cos), measured with perf as most of the inelastic run time.
-fn root_newton(f: &dyn Fn(f64) -> (f64, f64), a: f64, fa: f64, b: f64, fb: f64, tol: f64) -> f64 {
+fn root_newton(
+    f: &dyn Fn(f64) -> (f64, f64),
+    (a, fa, da): (f64, f64, f64),
+    (b, fb, db): (f64, f64, f64),
+    tol: f64,
+) -> f64 {
     // lo: the end where f < 0.
     let (mut lo, mut hi) = if fa < 0.0 { (a, b) } else { (b, a) };
-    let mut x = a - fa * (b - a) / (fb - fa);
+    let mut x = hermite_zero((a, fa, da), (b, fb, db));
     if !(x > a.min(b) && x < a.max(b)) {
         x = 0.5 * (a + b);
     }
