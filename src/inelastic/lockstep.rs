@@ -35,7 +35,9 @@
 use super::oscillator::{ExactOscillator, Lane, LaneTerms, Response, System};
 use super::spectrum::{OscillatorSpectra, Search, SpectrumOptions, StrengthPoint};
 use crate::grid::Oscillator;
-use crate::response::within_step::{ScreenTerms, hermite_bound_u, plastic_velocity_low};
+use crate::response::within_step::{
+    ScreenTerms, cheap_bound_u, hermite_bound_u, plastic_velocity_low,
+};
 
 /// Systems a group advances side by side: one AVX-512 register of f64, two of AVX2.
 pub const LANES: usize = 8;
@@ -206,10 +208,11 @@ fn run_group_body(run: GroupRun) -> Vec<Response> {
     );
     let one_minus_alpha = col(&|t| 1.0 - t.alpha);
     let p: [[f64; LANES]; 6] = std::array::from_fn(|j| col(&|t| t.plastic[j]));
-    let (ws_c, ws_k, ws_inv_k, ws_h, ws_inv_h, margin) = (
+    let (ws_c, ws_k, ws_inv_k, ws_inv_w, ws_h, ws_inv_h, margin) = (
         col(&|t| t.screen.two_xi_omega),
         col(&|t| t.screen.omega2),
         col(&|t| t.screen.inv_omega2),
+        col(&|t| t.screen.inv_omega),
         col(&|t| t.screen.h_s),
         col(&|t| t.screen.inv_h_s),
         col(&|t| t.screen.margin),
@@ -261,6 +264,7 @@ fn run_group_body(run: GroupRun) -> Vec<Response> {
             ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
         let (mut pacc0, mut pacc1) = ([0.0; LANES], [0.0; LANES]);
         let (mut cheap_e, mut may_peak) = ([false; LANES], [false; LANES]);
+        let mut cheap_inside = [false; LANES];
         let (mut need_e, mut need_p) = ([false; LANES], [false; LANES]);
         for i in 0..LANES {
             // The elastic branch's whole step and its proof (whole_step, Branch::Elastic).
@@ -275,7 +279,20 @@ fn run_group_body(run: GroupRun) -> Vec<Response> {
             let acc1 = -ws_c[i] * v1[i] - ws_k[i] * w1[i] - a1;
             may_peak[i] = v[i] * v1[i] <= 0.0 || acc0 * acc1 <= 0.0;
             cheap_e[i] = g1.abs() < uy[i] && level > 0.0;
-            need_e[i] = sigma[i] == 0.0 && cheap_e[i] && may_peak[i];
+            // After the first yield, where the cheap bound proves the step inside the
+            // level, the Hermite bound is not needed (whole_step decides the same way).
+            let screen = ScreenTerms {
+                two_xi_omega: ws_c[i],
+                omega2: ws_k[i],
+                inv_omega2: ws_inv_k[i],
+                inv_omega: ws_inv_w[i],
+                h_s: ws_h[i],
+                inv_h_s: ws_inv_h[i],
+                margin: margin[i],
+            };
+            cheap_inside[i] =
+                !fresh[i] && cheap_bound_u(&screen, (w0[i], v[i]), (w1[i], v1[i]), a0, a1) <= level;
+            need_e[i] = sigma[i] == 0.0 && cheap_e[i] && may_peak[i] && !cheap_inside[i];
         }
         // The EPP plastic branch's whole step (yielding_full_step, α = 0), where some lane
         // is yielding (zeros elsewhere: no lane reads them then).
@@ -301,6 +318,7 @@ fn run_group_body(run: GroupRun) -> Vec<Response> {
                     two_xi_omega: ws_c[i],
                     omega2: ws_k[i],
                     inv_omega2: ws_inv_k[i],
+                    inv_omega: ws_inv_w[i],
                     h_s: ws_h[i],
                     inv_h_s: ws_inv_h[i],
                     margin: margin[i],
@@ -330,7 +348,9 @@ fn run_group_body(run: GroupRun) -> Vec<Response> {
             let end_peak = umax[i].max(w1[i].abs());
             let level = uy[i] - alpha[i] * up[i].abs();
             let elastic_ok = cheap_e[i]
-                && (!may_peak[i] || (bound[i] <= level && (!fresh[i] || bound[i] <= end_peak)));
+                && (!may_peak[i]
+                    || cheap_inside[i]
+                    || (bound[i] <= level && (!fresh[i] || bound[i] <= end_peak)));
             let s = sigma[i];
             let plastic_ok =
                 s * pv1[i] > 0.0 && (pacc0[i] * pacc1[i] > 0.0 || plastic_low[i] > 0.0);

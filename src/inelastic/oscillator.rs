@@ -534,6 +534,8 @@ impl ExactOscillator {
                 // (the Hermite bound first: after an excursion the elastic vibration's
                 // crests come within a fraction of a percent of the level, where only it
                 // is tight enough).
+                // After the first yield the peak is not read in elastic steps, and the cheap
+                // bound decides most of them (the side-by-side lanes decide by it too).
                 let inside = g1.abs() < uy
                     && level > 0.0
                     && (!self.elastic.may_peak_inside(
@@ -542,7 +544,9 @@ impl ExactOscillator {
                         (w1, v1),
                         a0,
                         a1,
-                    ) || self.elastic.hermite_bound_u((w0, v), (w1, v1), a0, a1) <= level
+                    ) || (lane.r.yield_excursions > 0
+                        && self.elastic.cheap_bound_u((w0, v), (w1, v1), a0, a1) <= level)
+                        || self.elastic.hermite_bound_u((w0, v), (w1, v1), a0, a1) <= level
                         || !self
                             .elastic
                             .exceeds(Quantity::Displacement, w0, v, a0, a1, level));

@@ -166,6 +166,7 @@ pub(crate) struct ScreenTerms {
     pub two_xi_omega: f64,
     pub omega2: f64,
     pub inv_omega2: f64,
+    pub inv_omega: f64,
     pub h_s: f64,
     pub inv_h_s: f64,
     pub margin: f64,
@@ -272,6 +273,7 @@ impl WithinStep {
             two_xi_omega: self.two_xi_omega,
             omega2: self.omega2,
             inv_omega2: self.inv_omega2,
+            inv_omega: self.inv_omega2.sqrt(),
             h_s: self.h_s,
             inv_h_s: self.inv_h_s,
             margin: MARGIN,
@@ -567,6 +569,11 @@ impl WithinStep {
         hermite_bound_u(&self.screen_terms(), x0, x1, a0, a1)
     }
 
+    /// [`cheap_bound_u`] with this oscillator's rates (the same arguments).
+    pub fn cheap_bound_u(&self, x0: (f64, f64), x1: (f64, f64), a0: f64, a1: f64) -> f64 {
+        cheap_bound_u(&self.screen_terms(), x0, x1, a0, a1)
+    }
+
     /// Whether |f| can have an extremum strictly inside the step, from the states at both
     /// ends (the recurrence's, which the caller has): `false` is a proof that max |f| over
     /// the step is at an end. Where the step holds one piece (h ≤ T_d/4, module docs), f''
@@ -800,6 +807,41 @@ pub(crate) fn hermite_bound_u(
     let (lo, hi) = hermite_range(u0, v0, u1, v1, h);
     let scale = u0.abs() + u1.abs() + h * (v0.abs() + v1.abs()) + rem;
     (-lo).max(hi) + rem + t.margin * scale
+}
+
+/// A cheap upper bound on max |u| over a step from its state at both ends, never below it,
+/// with no square root or division (module docs): where u' keeps its sign through the step
+/// (proved from the chord of u' at both ends less max|u'''|·h²/8, the interpolation
+/// error of a chord), u is monotone and its ends bound it; elsewhere Taylor's
+/// |u0| + |u0'|·h + max|u''|·h²/2. Inside a step the input's second derivative is zero, so
+/// u'' and u''' are damped free vibrations and each is bounded by its energy,
+/// |x| ≤ √(x0² + x0'²/ω²) ≤ |x0| + |x0'|/ω. Looser than [`hermite_bound_u`] where a crest
+/// is inside, but enough for most steps: the inelastic side-by-side backend computes the
+/// Hermite bound (two square roots and two divisions, most of its vector step's time)
+/// only where this one is above the level. Shared, operation for operation, by
+/// [`WithinStep::cheap_bound_u`] and that backend.
+#[inline(always)]
+pub(crate) fn cheap_bound_u(
+    t: &ScreenTerms,
+    (u0, v0): (f64, f64),
+    (u1, v1): (f64, f64),
+    a0: f64,
+    a1: f64,
+) -> f64 {
+    let (c, k, h) = (t.two_xi_omega, t.omega2, t.h_s);
+    let s = (a1 - a0) * t.inv_h_s;
+    let u2 = -c * v0 - k * u0 - a0;
+    let u3 = -c * u2 - k * v0 - s;
+    let u4 = -c * u3 - k * u2;
+    let acc_max = u2.abs() + u3.abs() * t.inv_omega;
+    let jerk_max = u3.abs() + u4.abs() * t.inv_omega;
+    let sag = jerk_max * h * h * 0.125;
+    let keeps_sign =
+        v0 * v1 > 0.0 && v0.abs().min(v1.abs()) > sag + t.margin * (v0.abs() + v1.abs() + sag);
+    let ends = u0.abs().max(u1.abs());
+    let taylor = u0.abs() + v0.abs() * h + 0.5 * acc_max * h * h;
+    let bound = if keeps_sign { ends } else { taylor };
+    bound + t.margin * (ends + taylor)
 }
 
 /// A lower bound on σu' over a step of the EPP plastic branch (u'' + c·u' = −a(τ) − σfy,
@@ -1151,6 +1193,44 @@ mod tests {
             worst_other > 10.0 * worst_tight,
             "energy/Taylor {worst_other:e}"
         );
+    }
+
+    /// [`cheap_bound_u`] is never below the exact within-step maximum, over the same
+    /// period/step ratios and dampings as the Hermite bound (over-critical included), and
+    /// where u' provably keeps its sign it is the larger end to the rounding margin: the
+    /// case that lets the side-by-side backend skip the Hermite bound (asserted to occur,
+    /// else the test would not exercise it).
+    #[test]
+    fn cheap_bound_holds() {
+        let h = 0.01;
+        let mut rng = Rng(0x1234_5678_9abc_def1);
+        let (mut at_ends, mut total) = (0, 0);
+        for &t_over_h in &[0.3, 1.0, 3.7, 10.0, 100.0, 2000.0] {
+            for &z in &[0.0, 0.05, 0.5, 0.999, 1.0, 1.001, 3.0, 9.9] {
+                let o = osc(t_over_h * h, z);
+                let w = omega(o.period_s);
+                let ws = WithinStep::new(o, h);
+                for _ in 0..40 {
+                    let amp = 1.0 / (w * w);
+                    let (u0, v0) = (rng.next() * amp, rng.next() * amp * w);
+                    let (a0, a1) = (rng.next(), rng.next());
+                    let x1 = ws.state_at(h, u0, v0, a0, a1);
+                    let max = ws.max_abs_u(u0, v0, a0, a1);
+                    let b = ws.cheap_bound_u((u0, v0), x1, a0, a1);
+                    assert!(
+                        b >= max,
+                        "T={} z={z}: cheap bound {b:e} below the maximum {max:e}",
+                        o.period_s
+                    );
+                    total += 1;
+                    if b <= max * (1.0 + 1e-9) {
+                        at_ends += 1;
+                    }
+                }
+            }
+        }
+        eprintln!("cheap bound at the larger end in {at_ends} of {total} steps");
+        assert!(at_ends > total / 10, "{at_ends} of {total}");
     }
 
     /// [`plastic_velocity_low`] against the EPP plastic branch's closed form sampled densely
