@@ -13,9 +13,11 @@
 //! test cannot prove.
 //!
 //! A step's vector work is done in passes: the elastic whole step and the cheap tests for
-//! every lane; the EPP plastic whole step, and the Hermite bounds (square roots and
-//! divisions, most of a step's cost), only in a step where some lane needs them; then the
-//! decisions.
+//! every lane (after a lane's first yield, [`cheap_bound_u`] with no square root or
+//! division, which decides most of its elastic steps); the EPP plastic whole step, and the
+//! Hermite bounds (square roots and divisions, most of a step's cost), only in a step where
+//! some lane needs them (7 % of the bench's group-steps for the Hermite bounds, counted);
+//! then the decisions.
 //!
 //! The strength search is run in rounds ([`record_spectra`]): the elastic peaks of every
 //! oscillator; then scan point i of every oscillator still scanning; then one bisection of
