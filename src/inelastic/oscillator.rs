@@ -1024,13 +1024,13 @@ struct Prepared {
 /// a monotone part g crosses exactly when its end does.
 #[allow(clippy::too_many_arguments)]
 fn first_crossing(
-    eval: &dyn Fn(f64) -> [f64; 4],
+    eval: &impl Fn(f64) -> [f64; 4],
     at0: [f64; 4],
     len: f64,
     pieces: usize,
     two_level: bool,
-    crossed: &dyn Fn(f64) -> bool,
-    level: &dyn Fn(f64) -> f64,
+    crossed: &impl Fn(f64) -> bool,
+    level: &impl Fn(f64) -> f64,
     tol: f64,
 ) -> Option<f64> {
     let mut prev = (0.0, at0);
@@ -1143,7 +1143,7 @@ fn hermite_zero((a, fa, da): (f64, f64, f64), (b, fb, db): (f64, f64, f64)) -> f
 /// split searches this needs 3–4 evaluations where regula falsi needed 8–12 (each a closed-
 /// form state with exp, sin and cos), measured with perf as most of the inelastic run time.
 fn root_newton(
-    f: &dyn Fn(f64) -> (f64, f64),
+    f: &impl Fn(f64) -> (f64, f64),
     (a, fa, da): (f64, f64, f64),
     (b, fb, db): (f64, f64, f64),
     tol: f64,
