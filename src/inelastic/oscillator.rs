@@ -870,12 +870,14 @@ impl ExactOscillator {
     /// The state at time t after the prepared branch start.
     fn state(&self, p: &Prepared, t: f64) -> State {
         let a_t = p.a0 + p.s * t;
-        match p.kind {
+        // By reference: a series start is 25 numbers, and a copy of it per evaluation
+        // showed as memmove in perf.
+        match &p.kind {
             BranchStart::Elastic { start, d } => {
-                let (w, v) = self.elastic.state_from(&start, t);
+                let (w, v) = self.elastic.state_from(start, t);
                 let acc = -a_t - self.c * v - self.k * w;
                 State {
-                    u: w + d,
+                    u: w + *d,
                     v,
                     acc,
                     jerk: -p.s - self.c * acc - self.k * v,
@@ -886,16 +888,17 @@ impl ExactOscillator {
                     .hard
                     .as_ref()
                     .expect("a hardening branch has its solution");
-                let (w, v) = hd.within.state_from(&start, t);
+                let (w, v) = hd.within.state_from(start, t);
                 let acc = -a_t - self.c * v - self.alpha * self.k * w;
                 State {
-                    u: w + d,
+                    u: w + *d,
                     v,
                     acc,
                     jerk: -p.s - self.c * acc - self.alpha * self.k * v,
                 }
             }
             BranchStart::Plastic { u0, v0, g0 } => {
+                let (u0, v0, g0) = (*u0, *v0, *g0);
                 let s = p.s;
                 let x = -self.c * t;
                 let (p1, p2, p3) = phis(x);
