@@ -169,6 +169,33 @@ unsafe fn run_group_avx2(run: GroupRun) -> Vec<Response> {
     run_group_body(run)
 }
 
+/// The lanes' [`ScreenTerms`], one array per term (structure of arrays, for the vector
+/// loop), and each lane's as the within-step bounds take them.
+struct Screens {
+    two_xi_omega: [f64; LANES],
+    omega2: [f64; LANES],
+    inv_omega2: [f64; LANES],
+    inv_omega: [f64; LANES],
+    h_s: [f64; LANES],
+    inv_h_s: [f64; LANES],
+    margin: [f64; LANES],
+}
+
+impl Screens {
+    #[inline(always)]
+    fn lane(&self, i: usize) -> ScreenTerms {
+        ScreenTerms {
+            two_xi_omega: self.two_xi_omega[i],
+            omega2: self.omega2[i],
+            inv_omega2: self.inv_omega2[i],
+            inv_omega: self.inv_omega[i],
+            h_s: self.h_s[i],
+            inv_h_s: self.inv_h_s[i],
+            margin: self.margin[i],
+        }
+    }
+}
+
 /// One group of at most [`LANES`] systems. Lanes past the group's end repeat its last
 /// system and are never read.
 #[inline(always)]
@@ -210,15 +237,16 @@ fn run_group_body(run: GroupRun) -> Vec<Response> {
     );
     let one_minus_alpha = col(&|t| 1.0 - t.alpha);
     let p: [[f64; LANES]; 6] = std::array::from_fn(|j| col(&|t| t.plastic[j]));
-    let (ws_c, ws_k, ws_inv_k, ws_inv_w, ws_h, ws_inv_h, margin) = (
-        col(&|t| t.screen.two_xi_omega),
-        col(&|t| t.screen.omega2),
-        col(&|t| t.screen.inv_omega2),
-        col(&|t| t.screen.inv_omega),
-        col(&|t| t.screen.h_s),
-        col(&|t| t.screen.inv_h_s),
-        col(&|t| t.screen.margin),
-    );
+    let screens = Screens {
+        two_xi_omega: col(&|t| t.screen.two_xi_omega),
+        omega2: col(&|t| t.screen.omega2),
+        inv_omega2: col(&|t| t.screen.inv_omega2),
+        inv_omega: col(&|t| t.screen.inv_omega),
+        h_s: col(&|t| t.screen.h_s),
+        inv_h_s: col(&|t| t.screen.inv_h_s),
+        margin: col(&|t| t.screen.margin),
+    };
+    let (ws_c, ws_k) = (screens.two_xi_omega, screens.omega2);
     // 1 where the vector loop may take this lane's whole steps, 0 where it leaves every
     // step to the reference (bilinear, or long steps).
     let simple: [bool; LANES] = std::array::from_fn(|i| terms[i].simple);
@@ -283,15 +311,7 @@ fn run_group_body(run: GroupRun) -> Vec<Response> {
             cheap_e[i] = g1.abs() < uy[i] && level > 0.0;
             // After the first yield, where the cheap bound proves the step inside the
             // level, the Hermite bound is not needed (whole_step decides the same way).
-            let screen = ScreenTerms {
-                two_xi_omega: ws_c[i],
-                omega2: ws_k[i],
-                inv_omega2: ws_inv_k[i],
-                inv_omega: ws_inv_w[i],
-                h_s: ws_h[i],
-                inv_h_s: ws_inv_h[i],
-                margin: margin[i],
-            };
+            let screen = screens.lane(i);
             cheap_inside[i] =
                 !fresh[i] && cheap_bound_u(&screen, (w0[i], v[i]), (w1[i], v1[i]), a0, a1) <= level;
             need_e[i] = sigma[i] == 0.0 && cheap_e[i] && may_peak[i] && !cheap_inside[i];
@@ -316,15 +336,7 @@ fn run_group_body(run: GroupRun) -> Vec<Response> {
         let mut bound = [f64::INFINITY; LANES];
         if need_e.iter().any(|&b| b) {
             for i in 0..LANES {
-                let screen = ScreenTerms {
-                    two_xi_omega: ws_c[i],
-                    omega2: ws_k[i],
-                    inv_omega2: ws_inv_k[i],
-                    inv_omega: ws_inv_w[i],
-                    h_s: ws_h[i],
-                    inv_h_s: ws_inv_h[i],
-                    margin: margin[i],
-                };
+                let screen = screens.lane(i);
                 bound[i] = hermite_bound_u(&screen, (w0[i], v[i]), (w1[i], v1[i]), a0, a1);
             }
         }

@@ -1156,34 +1156,22 @@ mod tests {
     /// loose as the Taylor bound's.
     #[test]
     fn hermite_bound_holds_and_is_tight() {
-        let h = 0.01;
-        let mut rng = Rng(0x2545_f491_4f6c_dd1d);
         let (mut worst_tight, mut worst_other) = (0.0_f64, 0.0_f64);
-        for &t_over_h in &[0.3, 1.0, 3.7, 10.0, 100.0, 2000.0] {
-            for &z in &[0.0, 0.05, 0.5, 0.999, 1.0, 1.001, 3.0, 9.9] {
-                let o = osc(t_over_h * h, z);
-                let w = omega(o.period_s);
-                let ws = WithinStep::new(o, h);
-                for _ in 0..40 {
-                    let amp = 1.0 / (w * w);
-                    let (u0, v0) = (rng.next() * amp, rng.next() * amp * w);
-                    let (a0, a1) = (rng.next(), rng.next());
-                    let x1 = ws.state_at(h, u0, v0, a0, a1);
-                    let max = ws.max_abs_u(u0, v0, a0, a1);
-                    let b = ws.hermite_bound_u((u0, v0), x1, a0, a1);
-                    assert!(
-                        b >= max,
-                        "T={} z={z}: Hermite bound {b:e} below the maximum {max:e}",
-                        o.period_s
-                    );
-                    if t_over_h >= 10.0 && z < 1.0 {
-                        worst_tight = worst_tight.max((b - max) / amp);
-                        let other = ws.bound_abs(Quantity::Displacement, u0, v0, a0, a1);
-                        worst_other = worst_other.max((other - max) / amp);
-                    }
-                }
+        for_random_steps(0x2545_f491_4f6c_dd1d, |st| {
+            let (ws, (u0, v0), (a0, a1), max) = (st.ws, st.x0, st.a, st.max);
+            let b = ws.hermite_bound_u(st.x0, st.x1, a0, a1);
+            assert!(
+                b >= max,
+                "T={} z={}: Hermite bound {b:e} below the maximum {max:e}",
+                st.period_s,
+                st.damping
+            );
+            if st.t_over_h >= 10.0 && st.damping < 1.0 {
+                worst_tight = worst_tight.max((b - max) / st.amp);
+                let other = ws.bound_abs(Quantity::Displacement, u0, v0, a0, a1);
+                worst_other = worst_other.max((other - max) / st.amp);
             }
-        }
+        });
         eprintln!("Hermite bound at most {worst_tight:e} above; energy/Taylor {worst_other:e}");
         assert!(
             worst_tight < 0.02,
@@ -1195,16 +1183,26 @@ mod tests {
         );
     }
 
-    /// [`cheap_bound_u`] is never below the exact within-step maximum, over the same
-    /// period/step ratios and dampings as the Hermite bound (over-critical included), and
-    /// where u' provably keeps its sign it is the larger end to the rounding margin: the
-    /// case that lets the side-by-side backend skip the Hermite bound (asserted to occur,
-    /// else the test would not exercise it).
-    #[test]
-    fn cheap_bound_holds() {
+    /// One random step of [`for_random_steps`]: the oscillator, its start, input and end
+    /// (the closed form's), and the exact maximum of |u| over it.
+    struct RandomStep<'a> {
+        t_over_h: f64,
+        period_s: f64,
+        damping: f64,
+        ws: &'a WithinStep,
+        amp: f64,
+        x0: (f64, f64),
+        x1: (f64, f64),
+        a: (f64, f64),
+        max: f64,
+    }
+
+    /// 40 random steps (h = 0.01 s, states and inputs of the oscillator's own scale) for
+    /// each of 6 period/step ratios × 8 dampings, over-critical included: what the
+    /// within-step bounds are checked on.
+    fn for_random_steps(seed: u64, mut check: impl FnMut(RandomStep)) {
         let h = 0.01;
-        let mut rng = Rng(0x1234_5678_9abc_def1);
-        let (mut at_ends, mut total) = (0, 0);
+        let mut rng = Rng(seed);
         for &t_over_h in &[0.3, 1.0, 3.7, 10.0, 100.0, 2000.0] {
             for &z in &[0.0, 0.05, 0.5, 0.999, 1.0, 1.001, 3.0, 9.9] {
                 let o = osc(t_over_h * h, z);
@@ -1214,21 +1212,44 @@ mod tests {
                     let amp = 1.0 / (w * w);
                     let (u0, v0) = (rng.next() * amp, rng.next() * amp * w);
                     let (a0, a1) = (rng.next(), rng.next());
-                    let x1 = ws.state_at(h, u0, v0, a0, a1);
-                    let max = ws.max_abs_u(u0, v0, a0, a1);
-                    let b = ws.cheap_bound_u((u0, v0), x1, a0, a1);
-                    assert!(
-                        b >= max,
-                        "T={} z={z}: cheap bound {b:e} below the maximum {max:e}",
-                        o.period_s
-                    );
-                    total += 1;
-                    if b <= max * (1.0 + 1e-9) {
-                        at_ends += 1;
-                    }
+                    check(RandomStep {
+                        t_over_h,
+                        period_s: o.period_s,
+                        damping: z,
+                        ws: &ws,
+                        amp,
+                        x0: (u0, v0),
+                        x1: ws.state_at(h, u0, v0, a0, a1),
+                        a: (a0, a1),
+                        max: ws.max_abs_u(u0, v0, a0, a1),
+                    });
                 }
             }
         }
+    }
+
+    /// [`cheap_bound_u`] is never below the exact within-step maximum, over the same
+    /// period/step ratios and dampings as the Hermite bound (over-critical included), and
+    /// where u' provably keeps its sign it is the larger end to the rounding margin: the
+    /// case that lets the side-by-side backend skip the Hermite bound (asserted to occur,
+    /// else the test would not exercise it).
+    #[test]
+    fn cheap_bound_holds() {
+        let (mut at_ends, mut total) = (0, 0);
+        for_random_steps(0x1234_5678_9abc_def1, |st| {
+            let b = st.ws.cheap_bound_u(st.x0, st.x1, st.a.0, st.a.1);
+            let max = st.max;
+            assert!(
+                b >= max,
+                "T={} z={}: cheap bound {b:e} below the maximum {max:e}",
+                st.period_s,
+                st.damping
+            );
+            total += 1;
+            if b <= max * (1.0 + 1e-9) {
+                at_ends += 1;
+            }
+        });
         eprintln!("cheap bound at the larger end in {at_ends} of {total} steps");
         assert!(at_ends > total / 10, "{at_ends} of {total}");
     }
