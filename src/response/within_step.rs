@@ -753,6 +753,20 @@ impl WithinStep {
     }
 }
 
+/// u'', u''', u'''' and u⁽⁵⁾ at a step's start from the equation of motion (the input a0 →
+/// a1 linear over the step), for the bounds the side-by-side backend shares with the
+/// reference.
+#[inline(always)]
+fn start_derivatives(t: &ScreenTerms, (u0, v0): (f64, f64), a0: f64, a1: f64) -> [f64; 4] {
+    let (c, k) = (t.two_xi_omega, t.omega2);
+    let s = (a1 - a0) * t.inv_h_s;
+    let u2 = -c * v0 - k * u0 - a0;
+    let u3 = -c * u2 - k * v0 - s;
+    let u4 = -c * u3 - k * u2;
+    let u5 = -c * u4 - k * u3;
+    [u2, u3, u4, u5]
+}
+
 /// The range (min, max) over τ ∈ [0, h] of the cubic Hermite interpolant H with H(0) = f0,
 /// H'(0) = d0, H(h) = f1, H'(h) = d1: its ends and the zeros of H' inside, found from the
 /// quadratic H' = 0 (Press et al., Numerical Recipes, 3rd ed., eq. 5.6.4–5.6.5, which has
@@ -794,14 +808,10 @@ pub(crate) fn hermite_bound_u(
     a0: f64,
     a1: f64,
 ) -> f64 {
-    let (c, k, h) = (t.two_xi_omega, t.omega2, t.h_s);
-    let s = (a1 - a0) * t.inv_h_s;
-    // u⁽ⁿ⁾ at 0 from the equation of motion; u'''' is a free vibration inside the step
-    // (the input's second derivative is zero), so its energy bounds it.
-    let u2 = -c * v0 - k * u0 - a0;
-    let u3 = -c * u2 - k * v0 - s;
-    let u4 = -c * u3 - k * u2;
-    let u5 = -c * u4 - k * u3;
+    let h = t.h_s;
+    // u'''' is a free vibration inside the step (the input's second derivative is zero),
+    // so its energy bounds it.
+    let [_, _, u4, u5] = start_derivatives(t, (u0, v0), a0, a1);
     let u4_max = (u4 * u4 + u5 * u5 * t.inv_omega2).sqrt();
     let rem = h * h * h * h / 384.0 * u4_max;
     let (lo, hi) = hermite_range(u0, v0, u1, v1, h);
@@ -828,11 +838,8 @@ pub(crate) fn cheap_bound_u(
     a0: f64,
     a1: f64,
 ) -> f64 {
-    let (c, k, h) = (t.two_xi_omega, t.omega2, t.h_s);
-    let s = (a1 - a0) * t.inv_h_s;
-    let u2 = -c * v0 - k * u0 - a0;
-    let u3 = -c * u2 - k * v0 - s;
-    let u4 = -c * u3 - k * u2;
+    let h = t.h_s;
+    let [u2, u3, u4, _] = start_derivatives(t, (u0, v0), a0, a1);
     let acc_max = u2.abs() + u3.abs() * t.inv_omega;
     let jerk_max = u3.abs() + u4.abs() * t.inv_omega;
     let sag = jerk_max * h * h * 0.125;
