@@ -956,8 +956,8 @@ impl Lane {
 /// [`root_newton`]) and the branch's end of the step (where nothing is found), so that
 /// neither is evaluated twice. Each evaluation is a series of up to ~20 terms or exp, sin
 /// and cos; with the start taken from the equation of motion ([`ExactOscillator::
-/// start_state`]) this leaves ~7 evaluations a split step where there were ~12 (counted
-/// on `bench --inelastic`).
+/// start_state`]) and [`root_newton`]'s Hermite first guess this leaves 5.8 evaluations a
+/// split step where there were 12.2 (counted on `bench --inelastic`).
 struct Evaluated<'a> {
     osc: &'a ExactOscillator,
     prep: &'a Prepared,
@@ -1019,7 +1019,7 @@ struct Prepared {
 /// ending at g passed. `eval(t)` = [g, g', g'', g'''] (g''' read only with `two_level`).
 /// Every zero is found by Newton's method in a bracket ([`root_newton`]) with the next
 /// derivative: with g'' (a derivative of 0 made every step of the plastic branch's g'
-/// search a bisection, ~33 evaluations to the tolerance, measured) and with g''' for g''.
+/// search a bisection, ~33 of them to the tolerance) and with g''' for g''.
 ///
 /// `two_level`: g'' has at most one simple zero in each of `pieces` equal pieces, so
 /// cutting there leaves g' monotone, and cutting at g''s zero leaves g monotone.
