@@ -294,6 +294,7 @@ fn run_group_body(run: GroupRun) -> Vec<Response> {
             ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
         let (mut pacc0, mut pacc1) = ([0.0; LANES], [0.0; LANES]);
         let (mut cheap_e, mut may_peak) = ([false; LANES], [false; LANES]);
+        let mut level = [0.0_f64; LANES];
         let mut cheap_inside = [false; LANES];
         let (mut need_e, mut need_p) = ([false; LANES], [false; LANES]);
         for i in 0..LANES {
@@ -303,17 +304,17 @@ fn run_group_body(run: GroupRun) -> Vec<Response> {
             w1[i] = a00[i] * w0[i] + a01[i] * v[i] + b00[i] * a0 + b10[i] * a1;
             v1[i] = a10[i] * w0[i] + a11[i] * v[i] + b01[i] * a0 + b11[i] * a1;
             let g1 = w1[i] + shift - up[i];
-            let level = uy[i] - alpha[i] * up[i].abs();
+            level[i] = uy[i] - alpha[i] * up[i].abs();
             // WithinStep::may_peak_inside for the displacement: u' or u'' changes sign.
             let acc0 = -ws_c[i] * v[i] - ws_k[i] * w0[i] - a0;
             let acc1 = -ws_c[i] * v1[i] - ws_k[i] * w1[i] - a1;
             may_peak[i] = v[i] * v1[i] <= 0.0 || acc0 * acc1 <= 0.0;
-            cheap_e[i] = g1.abs() < uy[i] && level > 0.0;
+            cheap_e[i] = g1.abs() < uy[i] && level[i] > 0.0;
             // After the first yield, where the cheap bound proves the step inside the
             // level, the Hermite bound is not needed (whole_step decides the same way).
             let screen = screens.lane(i);
-            cheap_inside[i] =
-                !fresh[i] && cheap_bound_u(&screen, (w0[i], v[i]), (w1[i], v1[i]), a0, a1) <= level;
+            cheap_inside[i] = !fresh[i]
+                && cheap_bound_u(&screen, (w0[i], v[i]), (w1[i], v1[i]), a0, a1) <= level[i];
             need_e[i] = sigma[i] == 0.0 && cheap_e[i] && may_peak[i] && !cheap_inside[i];
         }
         // The EPP plastic branch's whole step (yielding_full_step, α = 0), where some lane
@@ -360,11 +361,10 @@ fn run_group_body(run: GroupRun) -> Vec<Response> {
             // The peak before the first yield, as elastic_peak raises it: by the step's
             // end, the inside ruled out by the same bound.
             let end_peak = umax[i].max(w1[i].abs());
-            let level = uy[i] - alpha[i] * up[i].abs();
             let elastic_ok = cheap_e[i]
                 && (!may_peak[i]
                     || cheap_inside[i]
-                    || (bound[i] <= level && (!fresh[i] || bound[i] <= end_peak)));
+                    || (bound[i] <= level[i] && (!fresh[i] || bound[i] <= end_peak)));
             let s = sigma[i];
             let plastic_ok =
                 s * pv1[i] > 0.0 && (pacc0[i] * pacc1[i] > 0.0 || plastic_low[i] > 0.0);

@@ -530,31 +530,37 @@ impl ExactOscillator {
                 );
                 let g1 = w1 + shift - up;
                 let level = uy - alpha * up.abs();
-                // |w| ≤ level over the step: no extremum inside, or a bound below the level
-                // (the Hermite bound first: after an excursion the elastic vibration's
-                // crests come within a fraction of a percent of the level, where only it
-                // is tight enough).
-                // After the first yield the peak is not read in elastic steps, and the cheap
-                // bound decides most of them (the side-by-side lanes decide by it too).
-                let inside = g1.abs() < uy
-                    && level > 0.0
-                    && (!self.elastic.may_peak_inside(
-                        Quantity::Displacement,
-                        (w0, v),
-                        (w1, v1),
-                        a0,
-                        a1,
-                    ) || (lane.r.yield_excursions > 0
-                        && self.elastic.cheap_bound_u((w0, v), (w1, v1), a0, a1) <= level)
-                        || self.elastic.hermite_bound_u((w0, v), (w1, v1), a0, a1) <= level
-                        || !self
-                            .elastic
-                            .exceeds(Quantity::Displacement, w0, v, a0, a1, level));
+                if !(g1.abs() < uy && level > 0.0) {
+                    return false;
+                }
+                let (x0, x1) = ((w0, v), (w1, v1));
+                let may_peak = self
+                    .elastic
+                    .may_peak_inside(Quantity::Displacement, x0, x1, a0, a1);
+                // Before the first yield the step also raises the peak, which reads the same
+                // Hermite bound: computed once for both.
+                let fresh = lane.r.yield_excursions == 0;
+                let fresh_bound =
+                    (fresh && may_peak).then(|| self.elastic.hermite_bound_u(x0, x1, a0, a1));
+                // |w| ≤ level over the step: no extremum inside, or a bound below the level.
+                // After the first yield (the peak not read in elastic steps) the cheap bound
+                // first, which decides most steps (the side-by-side lanes decide by it too);
+                // then the Hermite bound (after an excursion the elastic vibration's crests
+                // come within a fraction of a percent of the level, where only it is tight
+                // enough); then the energy/Taylor bounds.
+                let inside = !may_peak
+                    || (!fresh && self.elastic.cheap_bound_u(x0, x1, a0, a1) <= level)
+                    || fresh_bound.unwrap_or_else(|| self.elastic.hermite_bound_u(x0, x1, a0, a1))
+                        <= level
+                    || !self
+                        .elastic
+                        .exceeds(Quantity::Displacement, w0, v, a0, a1, level);
                 if !inside {
                     return false;
                 }
-                if lane.r.yield_excursions == 0 {
-                    lane.r.u_max_m = self.elastic_peak(lane.r.u_max_m, (w0, v), (w1, v1), a0, a1);
+                if fresh {
+                    lane.r.u_max_m =
+                        self.elastic_peak_bounded(lane.r.u_max_m, x0, x1, a0, a1, fresh_bound);
                 }
                 (lane.u, lane.v) = (w1 + shift, v1);
                 true
@@ -739,11 +745,26 @@ impl ExactOscillator {
     /// The running peak |u| raised by a whole elastic step from rest's branch (u_p = 0):
     /// its end, and its inside where the screen cannot rule a higher value out.
     fn elastic_peak(&self, peak: f64, x0: (f64, f64), x1: (f64, f64), a0: f64, a1: f64) -> f64 {
-        let mut p = peak.max(x1.0.abs());
-        if self
+        let bound = self
             .elastic
             .may_peak_inside(Quantity::Displacement, x0, x1, a0, a1)
-            && self.elastic.hermite_bound_u(x0, x1, a0, a1) > p
+            .then(|| self.elastic.hermite_bound_u(x0, x1, a0, a1));
+        self.elastic_peak_bounded(peak, x0, x1, a0, a1, bound)
+    }
+
+    /// [`Self::elastic_peak`] given its screen: `bound`, the Hermite bound where the step
+    /// may peak inside, `None` where it cannot.
+    fn elastic_peak_bounded(
+        &self,
+        peak: f64,
+        x0: (f64, f64),
+        x1: (f64, f64),
+        a0: f64,
+        a1: f64,
+        bound: Option<f64>,
+    ) -> f64 {
+        let mut p = peak.max(x1.0.abs());
+        if bound.is_some_and(|b| b > p)
             && self
                 .elastic
                 .exceeds(Quantity::Displacement, x0.0, x0.1, a0, a1, p)

@@ -111,6 +111,8 @@ pub struct WithinStep {
     inv_h_s: f64,
     omega2: f64,
     inv_omega2: f64,
+    /// 1/ω, for [`cheap_bound_u`] (kept: its callers run it every step).
+    inv_omega: f64,
     xi_omega: f64,
     two_xi_omega: f64,
     /// ω²(1 − ξ²).
@@ -212,6 +214,7 @@ impl WithinStep {
             inv_h_s: 1.0 / h_s,
             omega2: w * w,
             inv_omega2: 1.0 / (w * w),
+            inv_omega: (1.0 / (w * w)).sqrt(),
             xi_omega: z * w,
             two_xi_omega: 2.0 * z * w,
             q,
@@ -273,7 +276,7 @@ impl WithinStep {
             two_xi_omega: self.two_xi_omega,
             omega2: self.omega2,
             inv_omega2: self.inv_omega2,
-            inv_omega: self.inv_omega2.sqrt(),
+            inv_omega: self.inv_omega,
             h_s: self.h_s,
             inv_h_s: self.inv_h_s,
             margin: MARGIN,
