@@ -102,6 +102,48 @@ fn elcentro_end_to_end() {
     }
 }
 
+/// `--length-unit` names the two displacement columns (uy_<L>, um_<L>) and converts them
+/// by the unit's exact length in metres (inch and foot by the 1959 agreement); every other
+/// column is the metre run's to the byte.
+#[test]
+fn length_unit_names_and_converts_the_displacement_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |unit: &str| {
+        let out = dir.path().join(unit);
+        qs().arg("inelastic")
+            .arg(elcentro())
+            .args(["--out"])
+            .arg(&out)
+            .args(["--periods", "0.5,1", "--ductility", "1,4"])
+            .args(["--strength-reduction", "2", "--plots", "none"])
+            .args(["--length-unit", unit])
+            .assert()
+            .success();
+        read_csv(&out.join("inelastic.csv"))
+    };
+    let (header_m, rows_m) = run("m");
+    for (unit, metres) in [("cm", 0.01), ("mm", 0.001), ("in", 0.0254), ("ft", 0.3048)] {
+        let (header, rows) = run(unit);
+        assert_eq!(header[8], format!("uy_{unit}"));
+        assert_eq!(header[9], format!("um_{unit}"));
+        assert_eq!(header[..8], header_m[..8]);
+        assert_eq!(header[10..], header_m[10..]);
+        assert_eq!(rows.len(), rows_m.len());
+        for (r, m) in rows.iter().zip(&rows_m) {
+            assert_eq!(r[..8], m[..8], "{unit}");
+            assert_eq!(r[10..], m[10..], "{unit}");
+            for c in [8, 9] {
+                let (got, want_m) = (num(&r[c]), num(&m[c]));
+                assert!(
+                    (got * metres - want_m).abs() <= 1e-14 * want_m,
+                    "{unit} {}: {got} {unit} against {want_m} m",
+                    header[c]
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn refuses_a_ductility_below_one_and_an_unknown_hysteresis() {
     let dir = tempfile::tempdir().unwrap();
@@ -129,6 +171,51 @@ fn two_records() -> [PathBuf; 2] {
         elcentro(),
         data("records/peer_at2/RSN1690_NORTH151_SYL090-hor1.AT2"),
     ]
+}
+
+/// A rerun into the same folder leaves none of the earlier run's suite or record plots
+/// that it did not write again (fewer records, then another `--plots`), and touches no
+/// other command's plot in `plots/`.
+#[test]
+fn rerun_removes_the_earlier_runs_suite_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let run = |records: &[PathBuf], plots: &str| {
+        qs().arg("inelastic")
+            .args(records)
+            .arg("--out")
+            .arg(&out)
+            .args(["--periods", "0.5,1", "--ductility", "2", "--tc", "0.6"])
+            .args(["--plots", plots])
+            .assert()
+            .success()
+    };
+    let [a, b] = two_records();
+    let plot = |stem: &str, ext: &str| out.join(format!("plots/{stem}.inelastic.{ext}"));
+    let (sa, sb) = ("elcentro_chopra", "RSN1690_NORTH151_SYL090-hor1");
+    run(&[a.clone(), b], "svg");
+    for p in [
+        out.join("inelastic_suite.csv"),
+        out.join("inelastic_suite.svg"),
+        plot(sa, "svg"),
+        plot(sb, "svg"),
+    ] {
+        assert!(p.is_file(), "{}", p.display());
+    }
+    let other = out.join("plots/elcentro_chopra.tripartite.svg");
+    std::fs::write(&other, "<svg/>").unwrap();
+    run(std::slice::from_ref(&a), "svg")
+        .stdout(predicate::str::contains("removed").and(predicate::str::contains(sb)));
+    assert!(!out.join("inelastic_suite.csv").exists());
+    assert!(!out.join("inelastic_suite.svg").exists());
+    assert!(!plot(sb, "svg").exists());
+    assert!(plot(sa, "svg").is_file());
+    run(std::slice::from_ref(&a), "png");
+    assert!(!plot(sa, "svg").exists());
+    assert!(plot(sa, "png").is_file());
+    assert_eq!(std::fs::read_to_string(&other).unwrap(), "<svg/>");
+    let (_, rows) = read_csv(&out.join("inelastic.csv"));
+    assert_eq!(rows.len(), 2, "one record x 2 periods x 1 target");
 }
 
 /// With two records: a plot each, inelastic_suite.csv whose statistics are those of the

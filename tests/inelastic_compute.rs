@@ -26,24 +26,44 @@ fn inputs(dir: &Path, files: &[(&str, &str)]) -> PathBuf {
     dir.to_path_buf()
 }
 
-/// `compute` on the CPU, no plots, nothing paired (the shards then split records freely),
-/// at periods 0.2 and 1 s unless `extra` gives others, with the options `extra`.
+/// `compute` on the CPU, nothing paired (the shards then split records freely), no plots
+/// and at periods 0.2 and 1 s unless `extra` gives others, with the options `extra`.
 fn compute(input: &Path, out: &Path, extra: &[&str]) -> assert_cmd::Command {
     let mut c = qs();
-    c.args([
-        "compute",
-        "--backend",
-        "cpu",
-        "--plots",
-        "none",
-        "--pairs",
-        "none",
-    ]);
+    c.args(["compute", "--backend", "cpu", "--pairs", "none"]);
+    if !extra.contains(&"--plots") {
+        c.args(["--plots", "none"]);
+    }
     if !extra.contains(&"--periods") {
         c.args(["--periods", "0.2,1"]);
     }
     c.args(extra).arg("--out").arg(out).arg(input);
     c
+}
+
+/// `quakespec inelastic` of `input` into `out` with the options `extra`, which succeeds.
+fn inelastic(input: &Path, out: &Path, extra: &[&str]) {
+    qs().arg("inelastic")
+        .arg(input)
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .assert()
+        .success();
+}
+
+/// `compute --shard 0/2` and `1/2` of `input` with `extra` into `work`/shard0 and shard1.
+fn two_shards(input: &Path, work: &Path, extra: &[&str]) -> Vec<PathBuf> {
+    (0..2)
+        .map(|i| {
+            let dir = work.join(format!("shard{i}"));
+            compute(input, &dir, extra)
+                .args(["--shard", &format!("{i}/2")])
+                .assert()
+                .success();
+            dir
+        })
+        .collect()
 }
 
 /// compute's inelastic.csv is `quakespec inelastic`'s on the same records and periods, to
@@ -70,14 +90,11 @@ fn compute_writes_the_inelastic_commands_rows_without_period_zero() {
     ))
     .stderr(predicate::str::contains("inelastic spectra: "));
     let alone = work.path().join("inelastic");
-    qs().arg("inelastic")
-        .arg(&input)
-        .arg("--out")
-        .arg(&alone)
-        .args(["--periods", "0.2,1"])
-        .args(targets)
-        .assert()
-        .success();
+    inelastic(
+        &input,
+        &alone,
+        &[&["--periods", "0.2,1"], &targets[..]].concat(),
+    );
     let got = text(&out.join("inelastic.csv"));
     assert_eq!(got, text(&alone.join("inelastic.csv")));
 
@@ -133,7 +150,7 @@ fn resume_carries_finished_rows_and_refuses_changed_options() {
         ),
         (
             vec!["--units", "g"],
-            r#""strength_reductions":[3.0]} here, null there"#,
+            r#""strength_reductions":[3.0]} in that run, null asked now"#,
         ),
     ] {
         compute(&input, &part, &changed)
@@ -165,9 +182,220 @@ fn resume_carries_finished_rows_and_refuses_changed_options() {
     assert!(rows.iter().all(|r| r[1] == "bilinear:0.05"), "{want}");
 }
 
+/// With targets and plots, compute draws each record's inelastic plot as `quakespec
+/// inelastic` does, to the byte (the same label from the same record, the same spectra);
+/// a strength-only stage (nothing to draw) and `--plots none` draw none.
+#[test]
+fn compute_draws_the_inelastic_command_s_record_plots() {
+    let work = tempfile::tempdir().unwrap();
+    let input = inputs(
+        &work.path().join("in"),
+        &[(SYL090, "syl090.AT2"), (ELCENTRO, "elcentro.csv")],
+    );
+    let run = |out: &Path, extra: &[&str]| {
+        compute(&input, out, &[&["--periods", "0.5,1"], extra].concat())
+            .assert()
+            .success();
+    };
+    let targets = ["--ductility", "1,2,4"];
+    let out = work.path().join("compute");
+    run(&out, &[&targets[..], &["--plots", "both"]].concat());
+    let alone = work.path().join("alone");
+    inelastic(
+        &input,
+        &alone,
+        &[&["--periods", "0.5,1", "--plots", "both"], &targets[..]].concat(),
+    );
+    for stem in ["syl090", "elcentro"] {
+        let svg = format!("plots/{stem}.inelastic.svg");
+        assert_eq!(text(&out.join(&svg)), text(&alone.join(&svg)), "{svg}");
+        let png = format!("plots/{stem}.inelastic.png");
+        assert_eq!(
+            std::fs::read(out.join(&png)).unwrap(),
+            std::fs::read(alone.join(&png)).unwrap(),
+            "{png}"
+        );
+        // compute's own plots are there beside it.
+        assert!(out.join(format!("plots/{stem}.tripartite.svg")).is_file());
+    }
+    let count = |dir: &Path| {
+        std::fs::read_dir(dir.join("plots"))
+            .map(|d| {
+                d.filter(|e| {
+                    e.as_ref()
+                        .unwrap()
+                        .file_name()
+                        .to_string_lossy()
+                        .contains(".inelastic.")
+                })
+                .count()
+            })
+            .unwrap_or(0)
+    };
+    let strength_only = work.path().join("strength_only");
+    run(
+        &strength_only,
+        &["--strength-reduction", "2", "--plots", "svg"],
+    );
+    assert_eq!(count(&strength_only), 0);
+    let no_plots = work.path().join("no_plots");
+    run(&no_plots, &[&targets[..], &["--plots", "none"]].concat());
+    assert_eq!(count(&no_plots), 0);
+}
+
+/// `quakespec suite RUN/inelastic.csv` of a compute run gives the inelastic_suite.csv and
+/// .svg that `quakespec inelastic` writes for the same records, to the byte: the file
+/// holds f̄y and Ay/g to their round-trip digits, and records.csv beside it the records'
+/// PGA and PGV for the default Tc. In inches, records.csv's PGV comes back through the
+/// unit, so only a given --tc is byte for byte there. Without records.csv there is no
+/// Newmark–Hall comparison (a note says so); options meant for other files are refused.
+#[test]
+fn suite_of_compute_s_inelastic_csv_is_the_inelastic_command_s() {
+    let work = tempfile::tempdir().unwrap();
+    let input = inputs(
+        &work.path().join("in"),
+        &[(SYL090, "syl090.AT2"), (ELCENTRO, "elcentro.csv")],
+    );
+    let targets = ["--periods", "0.5,1", "--ductility", "1,2,4"];
+    let alone = |extra: &[&str]| {
+        let out = work.path().join(format!("alone{}", extra.len()));
+        inelastic(&input, &out, &[&targets[..], extra].concat());
+        out
+    };
+    let suite = |csv: &Path, out: &str, extra: &[&str]| {
+        let out = work.path().join(out);
+        let a = qs()
+            .arg("suite")
+            .arg(csv)
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .assert();
+        (out, a)
+    };
+    let same = |a: &Path, b: &Path| {
+        for f in ["inelastic_suite.csv", "inelastic_suite.svg"] {
+            assert_eq!(text(&a.join(f)), text(&b.join(f)), "{f}");
+        }
+    };
+    let run_m = work.path().join("run_m");
+    compute(&input, &run_m, &targets).assert().success();
+    let (s, a) = suite(&run_m.join("inelastic.csv"), "suite_m", &[]);
+    a.success().stdout(predicate::str::contains(
+        "Newmark-Hall R-mu-T at 0.05: Tc = ",
+    ));
+    same(&s, &alone(&[]));
+
+    let run_in = work.path().join("run_in");
+    compute(
+        &input,
+        &run_in,
+        &[&targets[..], &["--length-unit", "in"]].concat(),
+    )
+    .assert()
+    .success();
+    let (s, a) = suite(&run_in.join("inelastic.csv"), "suite_in", &["--tc", "0.6"]);
+    a.success();
+    same(&s, &alone(&["--tc", "0.6"]));
+    // The default Tc through records.csv's pgv_inps: the same to rounding.
+    let (s_in, a) = suite(&run_in.join("inelastic.csv"), "suite_in_default", &[]);
+    a.success();
+    let (h, m_rows) = read_csv(&work.path().join("suite_m/inelastic_suite.csv"));
+    let (_, in_rows) = read_csv(&s_in.join("inelastic_suite.csv"));
+    let tc = h.iter().position(|c| c == "newmark_hall_tc_s").unwrap();
+    assert_eq!(m_rows.len(), in_rows.len());
+    for (m, i) in m_rows.iter().zip(&in_rows) {
+        for (k, (x, y)) in m.iter().zip(i).enumerate() {
+            if k >= tc && !x.is_empty() {
+                let (x, y) = (common::num(x), common::num(y));
+                assert!(
+                    (x - y).abs() <= 1e-12 * x.abs(),
+                    "{}: {x} m run, {y} in run",
+                    h[k]
+                );
+            } else {
+                assert_eq!(x, y, "{}", h[k]);
+            }
+        }
+    }
+
+    // Without records.csv: no comparison, said.
+    let lone = work.path().join("lone");
+    std::fs::create_dir_all(&lone).unwrap();
+    std::fs::copy(run_m.join("inelastic.csv"), lone.join("inelastic.csv")).unwrap();
+    let (s, a) = suite(&lone.join("inelastic.csv"), "suite_lone", &[]);
+    a.success()
+        .stderr(predicate::str::contains("no records.csv beside"));
+    let (_, rows) = read_csv(&s.join("inelastic_suite.csv"));
+    assert!(rows.iter().all(|r| r[tc].is_empty()), "{rows:?}");
+
+    for (csv, extra, needle) in [
+        (
+            run_m.join("inelastic.csv"),
+            vec!["--measure", "rotd50"],
+            "leave --measure out",
+        ),
+        (
+            run_m.join("inelastic.csv"),
+            vec!["--target", "t.csv"],
+            "--target",
+        ),
+        (
+            run_m.join("spectra.csv"),
+            vec!["--tc", "0.6"],
+            "--tc is the Newmark",
+        ),
+    ] {
+        let (_, a) = suite(&csv, "refused", &extra);
+        a.code(2).stderr(predicate::str::contains(needle));
+    }
+}
+
+/// A folder from before `uy_<L>`/`um_<L>` (an earlier quakespec wrote uy_m, um_m in
+/// metres whatever `--length-unit`) is not resumed or merged under the new header: its
+/// rows would be mislabelled. Both refusals name the file, both headers and what to do.
+#[test]
+fn earlier_metre_columns_are_not_carried_under_another_unit() {
+    let work = tempfile::tempdir().unwrap();
+    let opts = ["--strength-reduction", "3", "--length-unit", "cm"];
+    let input = inputs(&work.path().join("in"), &[(SYL090, "c.AT2")]);
+    let make_old = |dir: &Path| {
+        let path = dir.join("inelastic.csv");
+        let t = text(&path);
+        assert!(t.contains(",uy_cm,um_cm,"), "{t}");
+        std::fs::write(&path, t.replacen(",uy_cm,um_cm,", ",uy_m,um_m,", 1)).unwrap();
+    };
+    let part = work.path().join("part");
+    compute(&input, &part, &opts).assert().success();
+    make_old(&part);
+    inputs(&input, &[(ELCENTRO, "a.csv")]);
+    compute(&input, &part, &opts)
+        .arg("--resume")
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("inelastic.csv"))
+        .stderr(predicate::str::contains("uy_m,um_m"))
+        .stderr(predicate::str::contains("uy_cm,um_cm"))
+        .stderr(predicate::str::contains(
+            "compute the run again without --resume",
+        ));
+    let shards = two_shards(&input, work.path(), &opts);
+    make_old(&shards[1]);
+    qs().arg("merge")
+        .args(&shards)
+        .arg("--out")
+        .arg(work.path().join("merged"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("shard1"))
+        .stderr(predicate::str::contains("uy_m,um_m"))
+        .stderr(predicate::str::contains("compute it again"));
+}
+
 /// Two shards each write their records' inelastic.csv; merged, it is the whole run's. A
 /// record of zeros (no inelastic rows) sorts first, so shard 0's file lacks the record
-/// run.json lists before its other one.
+/// run.json lists before its other one. In centimetres, so the merged header must carry
+/// the shards' unit (uy_cm, um_cm).
 #[test]
 fn merged_shards_give_the_whole_runs_inelastic_csv() {
     let work = tempfile::tempdir().unwrap();
@@ -179,20 +407,23 @@ fn merged_shards_give_the_whole_runs_inelastic_csv() {
         .map(|i| format!("{},0\n", i as f64 * 0.01))
         .collect();
     std::fs::write(input.join("a_zeros.csv"), format!("time,acc\n{zeros}")).unwrap();
-    let opts = ["--strength-reduction", "1.5,4", "--units", "g"];
+    let opts = [
+        "--strength-reduction",
+        "1.5,4",
+        "--units",
+        "g",
+        "--length-unit",
+        "cm",
+    ];
     let whole = work.path().join("whole");
     compute(&input, &whole, &opts).assert().success();
-    let mut shards = Vec::new();
-    for i in 0..2 {
-        let dir = work.path().join(format!("shard{i}"));
-        compute(&input, &dir, &opts)
-            .args(["--shard", &format!("{i}/2")])
-            .assert()
-            .success();
+    let (header, _) = read_csv(&whole.join("inelastic.csv"));
+    assert_eq!(header[8..10], ["uy_cm", "um_cm"]);
+    let shards = two_shards(&input, work.path(), &opts);
+    for (i, dir) in shards.iter().enumerate() {
         let (_, rows) = read_csv(&dir.join("inelastic.csv"));
         // One record each: 2 periods x 2 R.
         assert_eq!(rows.len(), 4, "shard {i}");
-        shards.push(dir);
     }
     let merged = work.path().join("merged");
     qs().arg("merge")

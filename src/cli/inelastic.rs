@@ -14,7 +14,9 @@ use std::time::Instant;
 use anyhow::Context;
 use quakespec::grid::{self, OscillatorGrid};
 use quakespec::inelastic::cpu::{self, Parallelism};
-use quakespec::inelastic::suite::{TcChoice, inelastic_suite, suite_ground_motion, tc_for};
+use quakespec::inelastic::suite::{
+    InelasticSuite, TcChoice, inelastic_suite, suite_ground_motion, tc_for,
+};
 use quakespec::output::image::write_image;
 use quakespec::output::{InelasticCsv, InelasticSuiteCsv, RunLayout, WholeFile};
 use quakespec::plot::inelastic::{inelastic_suite_svg, record_inelastic_svg};
@@ -22,6 +24,7 @@ use quakespec::plot::{Image, PlotFormat, RecordLabel};
 use quakespec::response::Method;
 use quakespec::response::gpu::{GpuBackend, Precision};
 use quakespec::run::collect::read_records;
+use quakespec::units::LengthUnit;
 
 use super::Outcome;
 use super::inelastic_args::InelasticOptionArgs;
@@ -51,6 +54,9 @@ pub struct InelasticArgs {
     /// Newmark sub-steps per record step: auto (h <= T/100 and dt/4) or a number.
     #[arg(long, default_value = "auto")]
     pub substeps: String,
+    /// Length unit of the uy_<L> and um_<L> columns: m, cm, mm, in, ft.
+    #[arg(long, default_value = "m")]
+    pub length_unit: LengthUnit,
     /// Plots: svg, png, both or none (a plot per record; the suite's with 2+ records).
     #[arg(long, default_value = "svg")]
     pub plots: PlotFormat,
@@ -140,6 +146,7 @@ pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
     let path = layout.inelastic_csv();
     InelasticCsv {
         hysteresis,
+        length_unit: args.length_unit,
         spectra: &spectra,
     }
     .write(&path)
@@ -166,24 +173,7 @@ pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
             None => suite_ground_motion(&records)
                 .map(|(pga_g, pgv_mps)| TcChoice::GroundMotion { pga_g, pgv_mps }),
         };
-        if let Some(TcChoice::GroundMotion { pga_g, pgv_mps }) = choice {
-            println!(
-                "suite median PGA {pga_g:.4} g, PGV {pgv_mps:.4} m/s (Tc of the Newmark-Hall spectrum, median factors)"
-            );
-        }
-        for &d in &grid.dampings {
-            match choice.map(|c| tc_for(c, d)) {
-                Some(Ok(tc)) => {
-                    println!("Newmark-Hall R-mu-T at {d}: Tc = {tc:.4} s");
-                    suite.newmark_hall_tc_s.push((d, tc));
-                }
-                Some(Err(e)) if args.tc.is_some() => return Err(e).context("--tc"),
-                Some(Err(e)) => {
-                    eprintln!("note: damping {d}: no Newmark-Hall R-mu-T comparison: {e}")
-                }
-                None => eprintln!("note: the records are all zeros: no Tc for Newmark-Hall"),
-            }
-        }
+        attach_tc(&mut suite, &grid.dampings, choice)?;
         let csv = layout.inelastic_suite_csv();
         InelasticSuiteCsv(&suite)
             .write(&csv)
@@ -214,9 +204,48 @@ pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
     for p in &written {
         println!("written {}", p.display());
     }
+    // An earlier run's suite and record plots that this run did not write again (fewer
+    // records, no targets, another --plots) would read as this run's.
+    for p in layout.inelastic_extras()? {
+        if !written.contains(&p) {
+            std::fs::remove_file(&p).with_context(|| format!("removing {}", p.display()))?;
+            println!("removed {} (an earlier run's)", p.display());
+        }
+    }
     Ok(if failed > 0 {
         Outcome::SomeFailed
     } else {
         Outcome::AllGood
     })
+}
+
+/// Tc of the Newmark–Hall comparison at each of `dampings`, from `choice` (None: the
+/// records are all zeros), into `suite`, each printed; a ground motion's Tc that a damping
+/// cannot have is a note, a given one a usage error (`--tc`).
+pub(super) fn attach_tc(
+    suite: &mut InelasticSuite,
+    dampings: &[f64],
+    choice: Option<TcChoice>,
+) -> anyhow::Result<()> {
+    if let Some(TcChoice::GroundMotion { pga_g, pgv_mps }) = choice {
+        println!(
+            "suite median PGA {pga_g:.4} g, PGV {pgv_mps:.4} m/s (Tc of the Newmark-Hall spectrum, median factors)"
+        );
+    }
+    for &d in dampings {
+        match choice.map(|c| tc_for(c, d)) {
+            Some(Ok(tc)) => {
+                println!("Newmark-Hall R-mu-T at {d}: Tc = {tc:.4} s");
+                suite.newmark_hall_tc_s.push((d, tc));
+            }
+            Some(Err(e)) if matches!(choice, Some(TcChoice::Given(_))) => {
+                return Err(e).context("--tc");
+            }
+            Some(Err(e)) => {
+                eprintln!("note: damping {d}: no Newmark-Hall R-mu-T comparison: {e}")
+            }
+            None => eprintln!("note: the records are all zeros: no Tc for Newmark-Hall"),
+        }
+    }
+    Ok(())
 }

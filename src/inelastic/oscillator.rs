@@ -1057,6 +1057,20 @@ fn first_crossing(
     level: &impl Fn(f64) -> f64,
     tol: f64,
 ) -> Option<f64> {
+    // The zero of g⁽ʲ⁾ between two evaluated points where it changes sign (Newton's
+    // method with g⁽ʲ⁺¹⁾), and the state there.
+    let zero_of = |j: usize, (ta, a): (f64, [f64; 4]), (tb, b): (f64, [f64; 4])| {
+        let m = root_newton(
+            &|x| {
+                let e = eval(x);
+                (e[j], e[j + 1])
+            },
+            (ta, a[j], a[j + 1]),
+            (tb, b[j], b[j + 1]),
+            tol,
+        );
+        (m, eval(m))
+    };
     let mut prev = (0.0, at0);
     for i in 1..=pieces {
         let t = if i == pieces {
@@ -1068,16 +1082,7 @@ fn first_crossing(
         let mut second = [prev; 3];
         let mut n2 = 1;
         if two_level && prev.1[2] * end.1[2] < 0.0 {
-            let m = root_newton(
-                &|x| {
-                    let e = eval(x);
-                    (e[2], e[3])
-                },
-                (prev.0, prev.1[2], prev.1[3]),
-                (end.0, end.1[2], end.1[3]),
-                tol,
-            );
-            second[n2] = (m, eval(m));
+            second[n2] = zero_of(2, prev, end);
             n2 += 1;
         }
         second[n2] = end;
@@ -1087,16 +1092,7 @@ fn first_crossing(
         for w in second[..n2].windows(2) {
             let (a, b) = (w[0], w[1]);
             if a.1[1] * b.1[1] < 0.0 {
-                let m = root_newton(
-                    &|x| {
-                        let e = eval(x);
-                        (e[1], e[2])
-                    },
-                    (a.0, a.1[1], a.1[2]),
-                    (b.0, b.1[1], b.1[2]),
-                    tol,
-                );
-                cuts[n] = (m, eval(m));
+                cuts[n] = zero_of(1, a, b);
                 n += 1;
             }
             cuts[n] = b;

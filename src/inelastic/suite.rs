@@ -25,6 +25,7 @@ use super::cpu::RecordSpectra;
 use crate::design::DesignError;
 use crate::design::newmark_hall::{Percentile, TB_S};
 use crate::design::r_mu_t::newmark_hall_tc_s;
+use crate::output::inelastic_csv::InelasticTable;
 use crate::record::Record;
 use crate::record::ground::ground_peaks;
 use crate::stats::{Summary, summarize};
@@ -105,28 +106,72 @@ fn first_appearances(values: impl Iterator<Item = f64>) -> Vec<f64> {
 /// Summarize the constant-ductility points of `spectra` over its records (module notes).
 /// Constant-strength points are not summarized.
 pub fn inelastic_suite(hysteresis: Hysteresis, spectra: &[RecordSpectra]) -> InelasticSuite {
+    let points = spectra.iter().flat_map(|rec| {
+        rec.oscillators.iter().flat_map(|osc| {
+            osc.ductility.iter().map(|p| SuitePoint {
+                damping: osc.damping,
+                period_s: osc.period_s,
+                target_ductility: p.target_ductility,
+                fy_norm: p.fy_norm,
+                ay_g: p.fy_mps2 / G_MPS2,
+            })
+        })
+    });
+    summarize_points(hysteresis, spectra.len(), points)
+}
+
+/// [`inelastic_suite`] of an inelastic.csv read back (`quakespec suite RUN/inelastic.csv`):
+/// the same numbers, since the file holds f̄y and Ay/g to their round-trip digits.
+/// `records` counts the record ids the file names (a record of zeros has no rows there).
+pub fn inelastic_suite_of_table(table: &InelasticTable) -> InelasticSuite {
+    let mut ids: Vec<&str> = table.rows.iter().map(|r| r.record.as_str()).collect();
+    ids.sort_unstable();
+    ids.dedup();
+    let points = table.rows.iter().filter_map(|r| {
+        r.target_ductility.map(|target_ductility| SuitePoint {
+            damping: r.damping,
+            period_s: r.period_s,
+            target_ductility,
+            fy_norm: r.fy_norm,
+            ay_g: r.ay_g,
+        })
+    });
+    summarize_points(table.hysteresis, ids.len(), points)
+}
+
+/// One record's constant-ductility point, as the statistics take it.
+struct SuitePoint {
+    damping: f64,
+    period_s: f64,
+    target_ductility: f64,
+    /// NaN where μ was not reached above the scan's floor.
+    fy_norm: f64,
+    ay_g: f64,
+}
+
+fn summarize_points(
+    hysteresis: Hysteresis,
+    records: usize,
+    points: impl Iterator<Item = SuitePoint>,
+) -> InelasticSuite {
     // (damping, period, target) → (records, Ry of those that reached μ, Ay/g of them).
     type Key = (u64, u64, u64);
     let mut order: Vec<(f64, f64, f64)> = Vec::new();
     let mut groups: HashMap<Key, (usize, Vec<f64>, Vec<f64>)> = HashMap::new();
-    for rec in spectra {
-        for osc in &rec.oscillators {
-            for p in &osc.ductility {
-                let key = (
-                    osc.damping.to_bits(),
-                    osc.period_s.to_bits(),
-                    p.target_ductility.to_bits(),
-                );
-                let g = groups.entry(key).or_insert_with(|| {
-                    order.push((osc.damping, osc.period_s, p.target_ductility));
-                    (0, Vec::new(), Vec::new())
-                });
-                g.0 += 1;
-                if p.fy_norm.is_finite() && p.fy_norm > 0.0 {
-                    g.1.push(1.0 / p.fy_norm);
-                    g.2.push(p.fy_mps2 / G_MPS2);
-                }
-            }
+    for p in points {
+        let key = (
+            p.damping.to_bits(),
+            p.period_s.to_bits(),
+            p.target_ductility.to_bits(),
+        );
+        let g = groups.entry(key).or_insert_with(|| {
+            order.push((p.damping, p.period_s, p.target_ductility));
+            (0, Vec::new(), Vec::new())
+        });
+        g.0 += 1;
+        if p.fy_norm.is_finite() && p.fy_norm > 0.0 {
+            g.1.push(1.0 / p.fy_norm);
+            g.2.push(p.ay_g);
         }
     }
     let dampings = first_appearances(order.iter().map(|k| k.0));
@@ -158,7 +203,7 @@ pub fn inelastic_suite(hysteresis: Hysteresis, spectra: &[RecordSpectra]) -> Ine
         .collect();
     InelasticSuite {
         hysteresis,
-        records: spectra.len(),
+        records,
         rows,
         newmark_hall_tc_s: Vec::new(),
     }
@@ -183,7 +228,13 @@ pub fn suite_ground_motion(records: &[Record]) -> Option<(f64, f64)> {
         .iter()
         .map(|r| ground_peaks(&r.accel_mps2, r.dt_s).0)
         .collect();
-    Some((summarize(&pga)?.geomean?, summarize(&pgv)?.geomean?))
+    suite_ground_motion_of(&pga, &pgv)
+}
+
+/// [`suite_ground_motion`] of the records' PGA (g) and PGV (m/s) as given (records.csv's
+/// columns, for a suite read back from a run folder).
+pub fn suite_ground_motion_of(pga_g: &[f64], pgv_mps: &[f64]) -> Option<(f64, f64)> {
+    Some((summarize(pga_g)?.geomean?, summarize(pgv_mps)?.geomean?))
 }
 
 /// Tc (s) at `damping` for `choice`: a given Tc must exceed Tb = 1/8 s (the relation's

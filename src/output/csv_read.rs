@@ -16,6 +16,7 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use super::OutputError;
+use crate::units::LengthUnit;
 
 /// The csv crate's read-ahead: a buffer this size is filled at a time.
 const BUFFER: usize = 256 * 1024;
@@ -91,6 +92,27 @@ impl<R: Read> CsvTableReader<R> {
             return Ok(());
         }
         Err(self.header_error(format!("{}{hint}", header_difference(&self.header, want))))
+    }
+
+    /// The length unit of a tidy file whose column names carry it: `unit_of(column)`
+    /// gives a column's `<L>` (`sd_<L>` → `<L>`), the first that parses is the file's unit
+    /// (metres where none does), and the header must then be `columns(unit)`
+    /// ([`Self::expect_header`], with `hint`).
+    pub fn expect_unit_header<C: AsRef<str>>(
+        &self,
+        unit_of: impl Fn(&str) -> Option<&str>,
+        columns: impl FnOnce(LengthUnit) -> Vec<C>,
+        hint: &str,
+    ) -> Result<LengthUnit, OutputError> {
+        let unit = self
+            .header
+            .iter()
+            .find_map(|c| unit_of(c).and_then(|u| u.parse::<LengthUnit>().ok()))
+            .unwrap_or(LengthUnit::M);
+        let want = columns(unit);
+        let want: Vec<&str> = want.iter().map(AsRef::as_ref).collect();
+        self.expect_header(&want, hint)?;
+        Ok(unit)
     }
 
     /// An error about the header line.

@@ -7,6 +7,8 @@
 //! OUT/records/<stem>.csv                                    a record's spectra
 //! OUT/plots/<stem>.tripartite.{svg,png,csv}                 its tripartite plot and data
 //! OUT/plots/<stem>.spectra.{svg,png}                        its PSA plot
+//! OUT/inelastic_suite.{csv,svg,png}                         `quakespec inelastic`'s suite
+//! OUT/plots/<stem>.inelastic.{svg,png}                      and its per-record plot
 //! ```
 //!
 //! No id can reach a run-level file: per-record files live only in `records/` and
@@ -35,6 +37,8 @@
 
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
+
+use super::OutputError;
 
 use sha2::{Digest, Sha256};
 
@@ -181,6 +185,33 @@ impl RunLayout {
     /// `inelastic_suite.svg` or `.png` (`ext` without the dot).
     pub fn inelastic_suite_plot(&self, ext: &str) -> PathBuf {
         self.root.join(format!("inelastic_suite.{ext}"))
+    }
+
+    /// The files `quakespec inelastic` writes besides inelastic.csv that are in the folder
+    /// now: inelastic_suite.{csv,svg,png} and plots/*.inelastic.{svg,png}, names no other
+    /// command writes (every other per-record plot's name ends in another kind: module
+    /// docs). A rerun removes those it did not write, so that no earlier run's suite or
+    /// record plot is left beside its own files.
+    pub fn inelastic_extras(&self) -> Result<Vec<PathBuf>, OutputError> {
+        let mut found: Vec<PathBuf> = ["csv", "svg", "png"]
+            .iter()
+            .map(|ext| self.root.join(format!("inelastic_suite.{ext}")))
+            .filter(|p| p.is_file())
+            .collect();
+        let plots = self.plots_dir();
+        if plots.is_dir() {
+            for entry in std::fs::read_dir(&plots).map_err(|e| OutputError::io(&plots, e))? {
+                let path = entry.map_err(|e| OutputError::io(&plots, e))?.path();
+                let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+                if (name.ends_with(".inelastic.svg") || name.ends_with(".inelastic.png"))
+                    && path.is_file()
+                {
+                    found.push(path);
+                }
+            }
+        }
+        found.sort();
+        Ok(found)
     }
 
     /// `plots/<stem>.inelastic.svg` or `.png`: record `id`'s Ay and Ry spectra (a suffix

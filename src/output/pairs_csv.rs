@@ -89,16 +89,9 @@ pub fn read_from(name: &Path, reader: impl Read) -> Result<PairsTable, OutputErr
 }
 
 fn read_table(mut r: CsvTableReader<impl Read>) -> Result<PairsTable, OutputError> {
-    let unit = r
-        .header()
-        .iter()
-        .find_map(|c| c.strip_prefix("pgv_rotd50_")?.strip_suffix("ps"))
-        .and_then(|u| u.parse::<LengthUnit>().ok())
-        .unwrap_or(LengthUnit::M);
-    let want = columns(unit);
-    let want: Vec<&str> = want.iter().map(String::as_str).collect();
-    r.expect_header(
-        &want,
+    let unit = r.expect_unit_header(
+        |c| c.strip_prefix("pgv_rotd50_")?.strip_suffix("ps"),
+        |u| columns(u).to_vec(),
         " (is this a quakespec pairs.csv? <L> in pgv_rotd50_<L>ps is m, cm, mm, in or ft)",
     )?;
     let mut rows = Vec::new();

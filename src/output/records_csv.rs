@@ -119,3 +119,46 @@ impl RecordsCsvWriter {
         super::commit_csv(self.csv)
     }
 }
+
+/// A record's ground-motion peaks as records.csv gives them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordPeaks {
+    pub record: String,
+    pub pga_g: f64,
+    /// PGV, m/s (from `pgv_<L>ps` in its unit).
+    pub pgv_mps: f64,
+}
+
+/// Each record's PGA and PGV from a `records.csv` written by quakespec (any
+/// `--length-unit`, from the `pgv_<L>ps` column's name).
+pub fn read_peaks(path: &Path) -> Result<Vec<RecordPeaks>, OutputError> {
+    let mut r = super::csv_read::CsvTableReader::open(path, "a records.csv header")?;
+    let find = |r: &super::csv_read::CsvTableReader, name: &dyn Fn(&str) -> bool| {
+        r.header().iter().position(|c| name(c))
+    };
+    let pgv_unit = |c: &str| {
+        c.strip_prefix("pgv_")
+            .and_then(|u| u.strip_suffix("ps"))
+            .and_then(|u| u.parse::<LengthUnit>().ok())
+    };
+    let (Some(id), Some(pga), Some(pgv)) = (
+        find(&r, &|c| c == "record"),
+        find(&r, &|c| c == "pga_g"),
+        find(&r, &|c| pgv_unit(c).is_some()),
+    ) else {
+        return Err(r.header_error(
+            "expected the columns record, pga_g and pgv_<L>ps (<L> m, cm, mm, in or ft): is this a quakespec records.csv?".into(),
+        ));
+    };
+    let unit = pgv_unit(&r.header()[pgv]).unwrap_or(LengthUnit::M);
+    let mut out = Vec::new();
+    while let Some(row) = r.next_row()? {
+        row.expect_columns()?;
+        out.push(RecordPeaks {
+            record: row.field(id).to_string(),
+            pga_g: row.number(pga)?,
+            pgv_mps: unit.to_m(row.number(pgv)?),
+        });
+    }
+    Ok(out)
+}

@@ -302,16 +302,9 @@ pub fn read_from(name: &Path, reader: impl Read) -> Result<RotdTable, OutputErro
 }
 
 fn read_table(mut r: CsvTableReader<impl Read>) -> Result<RotdTable, OutputError> {
-    let unit = r
-        .header()
-        .iter()
-        .find_map(|c| c.strip_prefix("rotd50_sd_"))
-        .and_then(|u| u.parse::<LengthUnit>().ok())
-        .unwrap_or(LengthUnit::M);
-    let want = columns(unit);
-    let want: Vec<&str> = want.iter().map(String::as_str).collect();
-    r.expect_header(
-        &want,
+    let unit = r.expect_unit_header(
+        |c| c.strip_prefix("rotd50_sd_"),
+        |u| columns(u).to_vec(),
         " (is this a quakespec rotd.csv? <L> in rotd50_sd_<L>, rotd100_sd_<L> is m, cm, mm, in or ft; pairs.csv, a row per pair and damping, is another file)",
     )?;
     let mut rows = Vec::new();

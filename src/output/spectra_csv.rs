@@ -187,18 +187,13 @@ fn for_each_row(
     mut r: CsvTableReader<impl Read>,
     mut each: impl FnMut(&str, SpectrumPoint),
 ) -> Result<LengthUnit, OutputError> {
-    let unit = r
-        .header()
-        .iter()
-        .find_map(|c| c.strip_prefix("sd_"))
-        .and_then(|u| u.parse::<LengthUnit>().ok())
-        .unwrap_or(LengthUnit::M);
-    let want: Vec<String> = std::iter::once("record".to_string())
-        .chain(value_columns(unit))
-        .collect();
-    let want: Vec<&str> = want.iter().map(String::as_str).collect();
-    r.expect_header(
-        &want,
+    let unit = r.expect_unit_header(
+        |c| c.strip_prefix("sd_"),
+        |u| {
+            std::iter::once("record".to_string())
+                .chain(value_columns(u))
+                .collect()
+        },
         " (is this a quakespec spectra.csv? <L> in sd_<L>, sv_<L>ps, psv_<L>ps is m, cm, mm, in or ft)",
     )?;
     while let Some(row) = r.next_row()? {

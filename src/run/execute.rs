@@ -30,6 +30,7 @@ use super::shard::{self, Shard};
 use super::suite::{SuiteBuilder, SuiteOutputError};
 use crate::grid::OscillatorGrid;
 use crate::inelastic::{InelasticError, SpectrumOptions};
+use crate::output::inelastic_csv;
 use crate::output::{
     OutputError, ProblemStatus, ProblemsCsvWriter, RecordCsv, RecordFile, RecordPlotFiles,
     RecordsCsvWriter, RunJson, RunLayout, SpectraCsvWriter, SpectrumRows, TripartiteCsv, WholeFile,
@@ -286,7 +287,13 @@ pub fn execute(
             None
         },
         inelastic: match cfg.inelastic_stage() {
-            Some(opts) => Some(InelasticStage::create(opts, &cfg.grid, &layout)?),
+            Some(opts) => Some(InelasticStage::create(
+                opts,
+                &cfg.grid,
+                &layout,
+                cfg.length_unit,
+                cfg.plots.format,
+            )?),
             None => None,
         },
         report: RunReport {
@@ -718,14 +725,14 @@ impl Outputs {
     fn write_inelastic(
         &mut self,
         r: &Record,
-        result: Result<crate::inelastic::cpu::RecordSpectra, String>,
+        result: Result<super::inelastic::Computed, String>,
         on: &mut dyn FnMut(RunEvent<'_>),
     ) -> Result<(), RunError> {
         let Some(stage) = &mut self.inelastic else {
             return Ok(());
         };
         match result {
-            Ok(s) => Ok(stage.write(&s)?),
+            Ok(c) => Ok(stage.write(&r.id, &c)?),
             Err(message) => {
                 let source = r.source.display().to_string();
                 self.fail(
@@ -847,9 +854,15 @@ fn carried_over(
         }
         return Ok(None);
     }
-    let mut differences = prev.settings.differences(settings);
+    // Whose value is whose, in the words of the refusal ("the run in DIR was made with
+    // other options (…)").
+    let whose = ("in that run", "asked now");
+    let mut differences = prev.settings.differences(settings, whose);
     if prev.shard != cfg.shard {
-        differences.push(format!("shard: {} here, {} there", cfg.shard, prev.shard));
+        differences.push(format!(
+            "shard: {} {}, {} {}",
+            prev.shard, whose.0, cfg.shard, whose.1
+        ));
     }
     if !differences.is_empty() {
         return Err(RunError::ResumeMismatch {
@@ -933,7 +946,15 @@ fn carried_over(
         pair_rows,
         inelastic_rows: match cfg.inelastic_stage() {
             Some(_) => Some((
-                RecordRows::open(&layout.inelastic_csv())?,
+                {
+                    let rows = RecordRows::open(&layout.inelastic_csv())?;
+                    // Before `uy_<L>`/`um_<L>` the columns were metres whatever the unit.
+                    rows.expect_header(
+                        &inelastic_csv::columns(cfg.length_unit),
+                        "it was written by an earlier quakespec; compute the run again without --resume",
+                    )?;
+                    rows
+                },
                 prev.written
                     .iter()
                     .enumerate()

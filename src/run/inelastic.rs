@@ -5,14 +5,23 @@
 //! interrupted run finished have their rows copied from its inelastic.csv, unparsed.
 //!
 //! The stage runs on the run's grid less period 0 (PGA): a rigid system never yields, so
-//! it has no inelastic spectrum. It runs on the CPU whatever the elastic backend.
+//! it has no inelastic spectrum. It runs on the CPU whatever the elastic backend. With
+//! target ductilities and `--plots`, each record's plot (`plots/<stem>.inelastic.svg`,
+//! `.png`: Ay/g and Ry against period, as `quakespec inelastic` draws it) is rendered on
+//! rayon's pool with the spectra and written with its rows.
+
+use rayon::prelude::*;
 
 use crate::grid::OscillatorGrid;
 use crate::inelastic::cpu::{self, Parallelism, RecordSpectra};
 use crate::inelastic::{InelasticError, SpectrumOptions};
+use crate::output::image::write_image;
 use crate::output::{InelasticCsvWriter, OutputError, RunLayout};
+use crate::plot::inelastic::record_inelastic_svg;
+use crate::plot::{Image, PlotFormat, RecordLabel};
 use crate::record::Record;
 use crate::response::pipeline::catch;
+use crate::units::LengthUnit;
 
 use super::rows::RecordRows;
 
@@ -21,10 +30,19 @@ pub(super) struct InelasticStage {
     opts: SpectrumOptions,
     grid: OscillatorGrid,
     csv: InelasticCsvWriter,
+    /// Where the records' plots go, and in which formats (none: no plots).
+    layout: RunLayout,
+    plots: PlotFormat,
     /// System-steps run so far (one strength of one oscillator, one record step).
     pub(super) system_steps: u64,
     /// Seconds spent computing them.
     pub(super) seconds: f64,
+}
+
+/// A record's inelastic spectra and, with plots, its plot rendered.
+pub(super) struct Computed {
+    spectra: RecordSpectra,
+    image: Option<Image>,
 }
 
 /// The grid the stage runs on: `grid` without period 0. An error when no period is left.
@@ -45,13 +63,22 @@ impl InelasticStage {
         opts: &SpectrumOptions,
         grid: &OscillatorGrid,
         layout: &RunLayout,
+        length_unit: LengthUnit,
+        plots: PlotFormat,
     ) -> Result<Self, super::RunError> {
         let grid = inelastic_grid(grid)?;
         cpu::compute(&[], &grid, opts, Parallelism::Serial)?;
         Ok(InelasticStage {
             opts: opts.clone(),
             grid,
-            csv: InelasticCsvWriter::create(&layout.inelastic_csv())?,
+            csv: InelasticCsvWriter::create(&layout.inelastic_csv(), length_unit)?,
+            layout: layout.clone(),
+            // A plot draws the constant-ductility spectra: none without targets.
+            plots: if opts.ductilities.is_empty() {
+                PlotFormat::None
+            } else {
+                plots
+            },
             system_steps: 0,
             seconds: 0.0,
         })
@@ -59,11 +86,26 @@ impl InelasticStage {
 
     /// The spectra of every record of a batch, one result per record. A panic retries the
     /// batch record by record, so it fails only the record that causes it.
-    pub fn compute(&mut self, records: &[Record]) -> Vec<Result<RecordSpectra, String>> {
+    pub fn compute(&mut self, records: &[Record]) -> Vec<Result<Computed, String>> {
         let started = std::time::Instant::now();
         let results = self.compute_isolated(records);
         self.seconds += started.elapsed().as_secs_f64();
-        results
+        let (hysteresis, plots) = (self.opts.hysteresis, self.plots);
+        records
+            .par_iter()
+            .zip(results)
+            .map(|(r, res)| {
+                let spectra = res?;
+                let image = match plots {
+                    PlotFormat::None => None,
+                    format => {
+                        let svg = record_inelastic_svg(&RecordLabel::from(r), &spectra, hysteresis);
+                        Some(Image::render(svg, format).map_err(|e| format!("its plot: {e}"))?)
+                    }
+                };
+                Ok(Computed { spectra, image })
+            })
+            .collect()
     }
 
     fn compute_isolated(&self, records: &[Record]) -> Vec<Result<RecordSpectra, String>> {
@@ -84,10 +126,18 @@ impl InelasticStage {
         }
     }
 
-    /// Append a computed record's rows.
-    pub fn write(&mut self, spectra: &RecordSpectra) -> Result<(), OutputError> {
-        self.system_steps += spectra.system_steps();
-        self.csv.write_record(self.opts.hysteresis, spectra)
+    /// Append a computed record's rows, and write its plot.
+    pub fn write(&mut self, id: &str, c: &Computed) -> Result<(), OutputError> {
+        self.system_steps += c.spectra.system_steps();
+        self.csv.write_record(self.opts.hysteresis, &c.spectra)?;
+        if let Some(image) = &c.image {
+            write_image(
+                image,
+                self.layout.inelastic_record_plot(id, "svg"),
+                self.layout.inelastic_record_plot(id, "png"),
+            )?;
+        }
+        Ok(())
     }
 
     /// Append record `id`'s rows from the interrupted run's inelastic.csv, whose records

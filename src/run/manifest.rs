@@ -65,8 +65,10 @@ fn default_scan_stop() -> String {
 }
 
 impl Settings {
-    /// The names of the settings that differ, with both values, for a refusal message.
-    pub fn differences(&self, other: &Settings) -> Vec<String> {
+    /// The names of the settings that differ, with both values, for a refusal message:
+    /// `"{name}: {mine} {mine_is}, {theirs} {theirs_is}"`, the labels saying whose value is
+    /// whose (a bare "here"/"there" read the wrong way round to users).
+    pub fn differences(&self, other: &Settings, (mine_is, theirs_is): (&str, &str)) -> Vec<String> {
         let (a, b) = (
             serde_json::to_value(self).unwrap_or_default(),
             serde_json::to_value(other).unwrap_or_default(),
@@ -78,7 +80,7 @@ impl Settings {
             .filter(|(k, v)| b.get(*k) != Some(*v))
             .map(|(k, v)| {
                 let w = b.get(k).cloned().unwrap_or_default();
-                format!("{k}: {} here, {w} there", short(v))
+                format!("{k}: {} {mine_is}, {} {theirs_is}", short(v), short(&w))
             })
             .collect()
     }
@@ -220,28 +222,32 @@ pub(crate) mod tests {
         }
     }
 
+    /// Labels for the tests that do not read them.
+    const L: (&str, &str) = ("in A", "in B");
+
     #[test]
     fn differences_are_named() {
         let m = manifest();
         let mut other = settings();
         other.dampings = vec![0.02];
         other.periods_s.push(3.0);
-        let d = m.settings.differences(&other);
+        let d = m.settings.differences(&other, ("in A", "in B"));
         assert_eq!(d.len(), 2, "{d:?}");
         assert!(
             d.iter()
-                .any(|s| s.starts_with("dampings: [0.05] here, [0.02] there"))
+                .any(|s| s.starts_with("dampings: [0.05] in A, [0.02] in B")),
+            "{d:?}"
         );
         assert!(
             d.iter().any(|s| s.contains("[20 values, 0.1 .. 2.0]")),
             "{d:?}"
         );
-        assert!(m.settings.differences(&settings()).is_empty());
+        assert!(m.settings.differences(&settings(), L).is_empty());
         let mut other = settings();
         other.peaks = "exact".into();
         assert_eq!(
-            m.settings.differences(&other),
-            vec!["peaks: \"peer\" here, \"exact\" there".to_string()]
+            m.settings.differences(&other, ("in A", "in B")),
+            vec!["peaks: \"peer\" in A, \"exact\" in B".to_string()]
         );
     }
 
@@ -271,14 +277,14 @@ pub(crate) mod tests {
         };
         let off = settings();
         for (a, b) in [(&on, &off), (&off, &on)] {
-            let d = a.differences(b);
+            let d = a.differences(b, L);
             assert_eq!(d.len(), 1, "{d:?}");
             assert!(d[0].starts_with("inelastic: "), "{d:?}");
         }
         let mut other = on.clone();
         other.inelastic.as_mut().unwrap().ductilities = vec![2.0];
-        assert_eq!(on.differences(&other).len(), 1);
-        assert!(on.differences(&on.clone()).is_empty());
+        assert_eq!(on.differences(&other, L).len(), 1);
+        assert!(on.differences(&on.clone(), L).is_empty());
         let mut v = serde_json::to_value(settings()).unwrap();
         v.as_object_mut().unwrap().remove("inelastic");
         let old: Settings = serde_json::from_value(v).unwrap();

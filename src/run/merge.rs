@@ -18,6 +18,7 @@ use super::manifest::{Manifest, Status, WrittenPair};
 use super::rows::RecordRows;
 use super::shard::Shard;
 use super::suite::{SuiteBuilder, SuiteOutputError};
+use crate::output::inelastic_csv;
 use crate::output::pairs_csv::PairsCsvWriter;
 use crate::output::rotd_csv::RotdCsvWriter;
 use crate::output::{
@@ -131,7 +132,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, MergeError> {
     }
     spectra_out.finish()?;
     records_out.finish()?;
-    merge_inelastic(&shards, &layout, &order)?;
+    merge_inelastic(&shards, &layout, &order, unit)?;
     let pairs = merge_pairs(&shards, &layout, unit)?;
     if let Some(suite) = suite {
         suite.write(&layout)?;
@@ -196,15 +197,22 @@ fn merge_inelastic(
     shards: &[(PathBuf, Manifest)],
     layout: &RunLayout,
     order: &[(usize, usize, usize)],
+    unit: LengthUnit,
 ) -> Result<(), MergeError> {
     if shards[0].1.settings.inelastic.is_none() {
         return Ok(());
     }
     let mut rows_in = Vec::new();
     for (dir, _) in shards {
-        rows_in.push(RecordRows::open(&RunLayout::new(dir).inelastic_csv())?);
+        let rows = RecordRows::open(&RunLayout::new(dir).inelastic_csv())?;
+        // Before `uy_<L>`/`um_<L>` the columns were metres whatever the unit.
+        rows.expect_header(
+            &inelastic_csv::columns(unit),
+            "the shard was written by an earlier quakespec; compute it again",
+        )?;
+        rows_in.push(rows);
     }
-    let mut out = InelasticCsvWriter::create(&layout.inelastic_csv())?;
+    let mut out = InelasticCsvWriter::create(&layout.inelastic_csv(), unit)?;
     for &(_, s, p) in order {
         if let Some(rows) = rows_in[s].take_if_next(&shards[s].1.written[p].id)? {
             out.write_raw(&rows)?;
@@ -295,7 +303,9 @@ fn read_shards(dirs: &[PathBuf], out: &Path) -> Result<Vec<(PathBuf, Manifest)>,
                 first: first_dir.clone(),
                 why,
             };
-            let diff = m.settings.differences(&first.settings);
+            let diff = m
+                .settings
+                .differences(&first.settings, ("in this shard", "in the first"));
             if !diff.is_empty() {
                 return Err(other(format!("options differ ({})", diff.join("; "))));
             }

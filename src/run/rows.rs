@@ -48,6 +48,36 @@ impl RecordRows {
         &self.header
     }
 
+    /// Refuse a file whose header is not `want`, the header the rows are to be copied
+    /// under (raw rows under another header would be mislabelled: a folder written by a
+    /// quakespec whose columns were other than this one's). `what` says what to do instead.
+    pub fn expect_header<S: AsRef<str>>(&self, want: &[S], what: &str) -> Result<(), OutputError> {
+        let same = self.header.len() == want.len()
+            && self
+                .header
+                .iter()
+                .zip(want)
+                .all(|(h, w)| h == w.as_ref().as_bytes());
+        if same {
+            return Ok(());
+        }
+        let show = |cols: Vec<String>| cols.join(",");
+        Err(OutputError::Parse {
+            path: self.path.clone(),
+            line: 1,
+            message: format!(
+                "the columns are {}, where this run writes {}: {what}",
+                show(
+                    self.header
+                        .iter()
+                        .map(|h| String::from_utf8_lossy(h).into_owned())
+                        .collect()
+                ),
+                show(want.iter().map(|w| w.as_ref().to_string()).collect()),
+            ),
+        })
+    }
+
     fn next_row(&mut self) -> Result<Option<ByteRecord>, OutputError> {
         if let Some(r) = self.peeked.take() {
             return Ok(Some(r));
