@@ -88,7 +88,7 @@ fn compute_writes_the_inelastic_commands_rows_without_period_zero() {
     .stderr(predicate::str::contains(
         "inelastic.csv leaves out period 0 (PGA)",
     ))
-    .stderr(predicate::str::contains("inelastic spectra: "));
+    .stderr(predicate::str::contains("inelastic spectra (cpu): "));
     let alone = work.path().join("inelastic");
     inelastic(
         &input,
@@ -436,6 +436,71 @@ fn merged_shards_give_the_whole_runs_inelastic_csv() {
         text(&merged.join("inelastic.csv")),
         text(&whole.join("inelastic.csv"))
     );
+}
+
+/// `compute --backend gpu` runs the inelastic stage on the inelastic kernel, on the run's
+/// device at its precision: its inelastic.csv is `quakespec inelastic --backend gpu`'s to
+/// the byte (one kernel, one search, one row formatter) and not the CPU's (the kernel's
+/// dyadic propagators round otherwise: f̄y and μ differ in the last digits; the agreement
+/// with the CPU to the search's tolerance is `inelastic_cli::gpu_backend_writes_the_cpu_spectra`'s),
+/// and the summary line says where it ran. `auto` keeps the stage on the CPU
+/// (`AutoBackend::inelastic_gpu`). Where this machine has no f64 adapter the GPU run must
+/// fail saying so, and the test is skipped with a printed reason, unless
+/// QUAKESPEC_REQUIRE_GPU=1.
+#[test]
+fn compute_on_the_gpu_runs_the_inelastic_kernel() {
+    let work = tempfile::tempdir().unwrap();
+    let input = inputs(&work.path().join("in"), &[(ELCENTRO, "elcentro.csv")]);
+    let spectra = [
+        "--periods",
+        "0.2,1",
+        "--ductility",
+        "2,4",
+        "--strength-reduction",
+        "4",
+        "--scan-points",
+        "11",
+    ];
+    let run = |backend: &str| {
+        let out = work.path().join(backend);
+        let a = qs()
+            .args(["compute", "--pairs", "none", "--plots", "none"])
+            .args(["--backend", backend, "--precision", "f64"])
+            .args(spectra)
+            .arg("--out")
+            .arg(&out)
+            .arg(&input)
+            .assert();
+        (a, out.join("inelastic.csv"))
+    };
+    let (gpu, gpu_csv) = run("gpu");
+    let o = gpu.get_output().clone();
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    if !o.status.success() {
+        let no_adapter = err.contains("no GPU adapter") || err.contains("lacks SHADER_F64");
+        assert!(no_adapter, "compute --backend gpu failed: {err}");
+        assert!(!common::gpu_required(), "QUAKESPEC_REQUIRE_GPU=1: {err}");
+        eprintln!("skipped: no f64 adapter here ({err})");
+        return;
+    }
+    assert!(err.contains("inelastic spectra (gpu f64): "), "{err}");
+    let alone = work.path().join("inelastic");
+    inelastic(
+        &input,
+        &alone,
+        &[&spectra[..], &["--backend", "gpu", "--precision", "f64"]].concat(),
+    );
+    let got = text(&gpu_csv);
+    assert_eq!(got, text(&alone.join("inelastic.csv")));
+    let (cpu, cpu_csv) = run("cpu");
+    cpu.success()
+        .stderr(predicate::str::contains("inelastic spectra (cpu): "));
+    assert_ne!(got, text(&cpu_csv), "the gpu run wrote the cpu's rows");
+    // auto: no hardware adapter here, or one; either way the stage stays on the CPU.
+    let (auto, auto_csv) = run("auto");
+    auto.success()
+        .stderr(predicate::str::contains("inelastic spectra (cpu): "));
+    assert_eq!(text(&auto_csv), text(&cpu_csv));
 }
 
 /// Refused before any work, naming what to change: newmark-linear (no inelastic

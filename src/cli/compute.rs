@@ -42,7 +42,8 @@ pub struct ComputeArgs {
     /// Damping ratios, comma list (0.05 = 5 % of critical).
     #[arg(long, default_value = "0.05", allow_hyphen_values = true)]
     pub damping: String,
-    /// Backend: auto (a hardware GPU when one is found, else the CPU), gpu, or cpu.
+    /// Backend: auto (a hardware GPU when one is found, else the CPU), gpu, or cpu. The
+    /// inelastic spectra (--ductility, --strength-reduction) run on the GPU with gpu only.
     #[arg(long, default_value = "auto")]
     pub backend: BackendChoice,
     /// GPU arithmetic: f32 (increment form, ~1e-5 of f64) or f64 (needs SHADER_F64).
@@ -272,7 +273,8 @@ fn summary(r: &RunReport, peaks: PeakMode) -> String {
     };
     let inelastic = if r.inelastic_system_steps > 0 {
         format!(
-            "; inelastic spectra: {} system-steps in {:.3} s = {:.3e}/s",
+            "; inelastic spectra ({}): {} system-steps in {:.3} s = {:.3e}/s",
+            r.inelastic_backend,
             r.inelastic_system_steps,
             r.inelastic_seconds,
             r.inelastic_system_steps as f64 / r.inelastic_seconds.max(1e-9)

@@ -168,6 +168,13 @@ pub trait Backend: Send + Sync {
         self.compute(records, grid, opts)?.into_iter().collect()
     }
 
+    /// The GPU backend this is, for the stages that run kernels of their own on the same
+    /// device (the inelastic stage of `compute`, [`AutoBackend::inelastic_gpu`]): the device,
+    /// queue and pipelines are built once a run. None for every other backend.
+    fn as_gpu(&self) -> Option<&gpu::GpuBackend> {
+        None
+    }
+
     /// Peaks for a single record: a batch of one, its error folded in.
     fn compute_one(
         &self,

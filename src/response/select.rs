@@ -197,6 +197,19 @@ impl AutoBackend {
         }
     }
 
+    /// The GPU backend for the inelastic stage of `compute`: the chosen one when `gpu` was
+    /// asked for, None under `auto` and `cpu`. `auto` keeps that stage on the CPU: the
+    /// kernel's speed on a hardware GPU is not measured yet, and its f32 strengths agree
+    /// with the CPU's exact f64 ones to 2e-2, not to the 1e-3 of the search
+    /// (docs/INELASTIC.md, "The GPU kernel"), so the GPU there is the user's choice.
+    pub fn inelastic_gpu(&self) -> Option<&GpuBackend> {
+        if self.falls_back {
+            None
+        } else {
+            self.primary.as_gpu()
+        }
+    }
+
     /// The fallback, once it has happened (it happens at most once).
     pub fn fallback(&self) -> Option<&Fallback> {
         self.fallback.get()

@@ -156,6 +156,8 @@ pub struct RunReport {
     pub inelastic_system_steps: u64,
     /// Seconds the inelastic stage computed for (part of `seconds`).
     pub inelastic_seconds: f64,
+    /// Where the inelastic stage ran ("cpu", "gpu f64"); empty when it computed nothing.
+    pub inelastic_backend: String,
 }
 
 impl RunReport {
@@ -310,6 +312,7 @@ pub fn execute(
             pairs: PairsReport::default(),
             inelastic_system_steps: 0,
             inelastic_seconds: 0.0,
+            inelastic_backend: String::new(),
         },
         failed_sources: Vec::new(),
         written: Vec::new(),
@@ -490,7 +493,11 @@ pub fn execute(
         let mut finished: Vec<Option<Finished>> = finished.into_iter().map(Some).collect();
         // The batch's records are in memory: the inelastic stage runs on them now.
         let mut inelastic: Vec<Option<_>> = match &mut out.inelastic {
-            Some(stage) => stage.compute(&records).into_iter().map(Some).collect(),
+            Some(stage) => stage
+                .compute(&records, backend.inelastic_gpu())
+                .into_iter()
+                .map(Some)
+                .collect(),
             None => Vec::new(),
         };
         for slot in slots {
@@ -802,6 +809,7 @@ impl Outputs {
         if let Some(stage) = self.inelastic {
             self.report.inelastic_system_steps = stage.system_steps;
             self.report.inelastic_seconds = stage.seconds;
+            self.report.inelastic_backend = stage.backend.clone();
             stage.finish()?;
         }
         if let Some(s) = self.suite {

@@ -5,7 +5,10 @@
 //! interrupted run finished have their rows copied from its inelastic.csv, unparsed.
 //!
 //! The stage runs on the run's grid less period 0 (PGA): a rigid system never yields, so
-//! it has no inelastic spectrum. It runs on the CPU whatever the elastic backend. With
+//! it has no inelastic spectrum. It runs on the inelastic kernel (shaders/inelastic.wgsl, at
+//! the run's precision, on the run's device) when `--backend gpu` was asked for, and on the
+//! CPU otherwise ([`crate::response::AutoBackend::inelastic_gpu`] says why `auto` keeps it
+//! there). With
 //! target ductilities and `--plots`, each record's plot (`plots/<stem>.inelastic.svg`,
 //! `.png`: Ay/g and Ry against period, as `quakespec inelastic` draws it) is rendered on
 //! rayon's pool with the spectra and written with its rows.
@@ -20,6 +23,7 @@ use crate::output::{InelasticCsvWriter, OutputError, RunLayout};
 use crate::plot::inelastic::record_inelastic_svg;
 use crate::plot::{Image, PlotFormat, RecordLabel};
 use crate::record::Record;
+use crate::response::gpu::GpuBackend;
 use crate::response::pipeline::catch;
 use crate::units::LengthUnit;
 
@@ -37,6 +41,9 @@ pub(super) struct InelasticStage {
     pub(super) system_steps: u64,
     /// Seconds spent computing them.
     pub(super) seconds: f64,
+    /// Where they were computed ("cpu", "gpu f64"), for the summary line; empty before the
+    /// first batch.
+    pub(super) backend: String,
 }
 
 /// A record's inelastic spectra and, with plots, its plot rendered.
@@ -81,14 +88,24 @@ impl InelasticStage {
             },
             system_steps: 0,
             seconds: 0.0,
+            backend: String::new(),
         })
     }
 
-    /// The spectra of every record of a batch, one result per record. A panic retries the
-    /// batch record by record, so it fails only the record that causes it.
-    pub fn compute(&mut self, records: &[Record]) -> Vec<Result<Computed, String>> {
+    /// The spectra of every record of a batch, one result per record, on `gpu` where given
+    /// (else the CPU). An error or a panic retries the batch record by record, so it fails
+    /// only the record that causes it.
+    pub fn compute(
+        &mut self,
+        records: &[Record],
+        gpu: Option<&GpuBackend>,
+    ) -> Vec<Result<Computed, String>> {
         let started = std::time::Instant::now();
-        let results = self.compute_isolated(records);
+        self.backend = match gpu {
+            Some(g) => format!("gpu {}", g.precision()),
+            None => "cpu".into(),
+        };
+        let results = self.compute_isolated(records, gpu);
         self.seconds += started.elapsed().as_secs_f64();
         let (hysteresis, plots) = (self.opts.hysteresis, self.plots);
         records
@@ -108,8 +125,20 @@ impl InelasticStage {
             .collect()
     }
 
-    fn compute_isolated(&self, records: &[Record]) -> Vec<Result<RecordSpectra, String>> {
-        let run = |rs: &[Record]| cpu::compute(rs, &self.grid, &self.opts, Parallelism::Rayon);
+    fn compute_isolated(
+        &self,
+        records: &[Record],
+        gpu: Option<&GpuBackend>,
+    ) -> Vec<Result<RecordSpectra, String>> {
+        let run = |rs: &[Record]| -> Result<Vec<RecordSpectra>, String> {
+            match gpu {
+                Some(g) => g
+                    .inelastic_spectra(rs, &self.grid, &self.opts)
+                    .map_err(|e| e.to_string()),
+                None => cpu::compute(rs, &self.grid, &self.opts, Parallelism::Rayon)
+                    .map_err(|e| e.to_string()),
+            }
+        };
         match catch(|| run(records)) {
             Ok(Ok(spectra)) => spectra.into_iter().map(Ok).collect(),
             _ if records.len() > 1 => records
@@ -117,11 +146,11 @@ impl InelasticStage {
                 .map(|r| match catch(|| run(std::slice::from_ref(r))) {
                     Ok(Ok(mut s)) if s.len() == 1 => Ok(s.remove(0)),
                     Ok(Ok(_)) => Err("the inelastic library returned no result".into()),
-                    Ok(Err(e)) => Err(e.to_string()),
+                    Ok(Err(e)) => Err(e),
                     Err(p) => Err(p.to_string()),
                 })
                 .collect(),
-            Ok(Err(e)) => vec![Err(e.to_string())],
+            Ok(Err(e)) => vec![Err(e)],
             Err(p) => vec![Err(p.to_string())],
         }
     }

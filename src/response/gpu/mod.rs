@@ -926,6 +926,10 @@ impl Backend for GpuBackend {
         )
     }
 
+    fn as_gpu(&self) -> Option<&GpuBackend> {
+        Some(self)
+    }
+
     fn compute(
         &self,
         records: &[Record],
