@@ -257,9 +257,14 @@ fn raise_all<const FMA: bool>(peaks: &mut [f64], t: &AngleTable, x: f64, y: f64)
         for q in 0..C {
             grew[q] |= v[q] > p[q];
         }
-        // Selects, not f64::max: its NaN rules block vectorization.
+        // f64::max, not the select `if v > p { v } else { p }`: LLVM turns a select whose
+        // other arm is the stored value itself into a masked store (vmaskmovpd), which
+        // AMD's Zen 2 runs many times slower than a plain store (perf put 60 % of the pair
+        // run on it on this project's AVX2 machine); max is a vector max, a NaN check and a
+        // blend, stored whole. The same value: v and p are ≥ +0 (absolute values, +∞ for
+        // padding; never −0), and where v is NaN both keep p.
         for q in 0..C {
-            p[q] = if v[q] > p[q] { v[q] } else { p[q] };
+            p[q] = v[q].max(p[q]);
         }
     }
     grew.iter().any(|&g| g)
