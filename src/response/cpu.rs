@@ -38,6 +38,13 @@ use crate::record::Record;
 /// registers per quantity; measured faster than 8 (more independent chains hide latency).
 pub const LANES: usize = 16;
 
+/// Lanes a pass of the block loop holds with AVX2 ([`run_block_generic`]): 8, two
+/// registers per quantity. Measured on an AMD EPYC (Zen 2, AVX2 only), `bench --backend
+/// cpu --records 20`: 1.07e9 → 1.98e9 oscillator-steps/s with `--peaks samples`, 6.6e8 →
+/// 7.9e8 with `peer`. (The pair backend keeps 16: its angle update, not the recurrence,
+/// sets its pace, and 8 there measured slower.)
+const AVX2_PASS: usize = 8;
+
 /// One block of oscillators' coefficients, structure of arrays (the pair backend,
 /// `pairs::cpu`, integrates its two components with the same blocks).
 #[derive(Clone)]
@@ -132,29 +139,65 @@ pub(crate) fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
     if FMA { a.mul_add(b, c) } else { a * b + c }
 }
 
-/// The time loop over one block. Returns the lanes' (sd, sv, sa).
+/// The time loop over one block, in passes of W lanes (all 16 at once with AVX-512; two
+/// passes of 8 with AVX2, whose 16 registers cannot hold 16 lanes' state and coefficients:
+/// spilled to the stack, the loop ran at half the speed, measured on an AMD Zen 2).
+/// Returns the lanes' (sd, sv, sa).
 ///
 /// Per lane the arithmetic is the reference's recurrence; the input terms B0·a[k] + B1·a[k+1]
 /// are formed first, off the u, v dependency chain, so each step's chain is two fused
 /// multiply-adds. With FMA the result differs from the reference by rounding only
 /// (tested ≤ 1e-12 relative on every sample record).
 #[inline(always)]
-fn run_block_generic<const FMA: bool>(b: &Block, accel: &[f64]) -> [[f64; LANES]; 3] {
-    let mut u = [0.0_f64; LANES];
-    let mut v = [0.0_f64; LANES];
-    let mut sd = [0.0_f64; LANES];
-    let mut sv = [0.0_f64; LANES];
-    let mut sa = [0.0_f64; LANES];
+fn run_block_generic<const FMA: bool, const W: usize>(
+    b: &Block,
+    accel: &[f64],
+) -> [[f64; LANES]; 3] {
+    let mut out = [[0.0_f64; LANES]; 3];
+    for base in (0..LANES).step_by(W) {
+        // A pass of padding lanes alone has nothing to compute (their peaks stay 0).
+        if b.index[base..base + W].iter().all(Option::is_none) {
+            continue;
+        }
+        let peaks = run_lanes::<FMA, W>(b, base, accel);
+        for (o, p) in out.iter_mut().zip(peaks) {
+            o[base..base + W].copy_from_slice(&p);
+        }
+    }
+    out
+}
+
+/// Lanes `base .. base + W` of a block through the record: [`run_block_generic`]'s pass.
+#[inline(always)]
+fn run_lanes<const FMA: bool, const W: usize>(
+    b: &Block,
+    base: usize,
+    accel: &[f64],
+) -> [[f64; W]; 3] {
+    // The pass's coefficients as arrays of W (the form that stays in vector registers).
+    let lanes = |c: &[f64; LANES]| -> [f64; W] {
+        c[base..base + W]
+            .try_into()
+            .expect("a pass lies inside the block")
+    };
+    let (a11, a12, a21, a22) = (lanes(&b.a11), lanes(&b.a12), lanes(&b.a21), lanes(&b.a22));
+    let (b0u, b0v, b1u, b1v) = (lanes(&b.b0u), lanes(&b.b0v), lanes(&b.b1u), lanes(&b.b1v));
+    let (two_xi_omega, omega2) = (lanes(&b.two_xi_omega), lanes(&b.omega2));
+    let mut u = [0.0_f64; W];
+    let mut v = [0.0_f64; W];
+    let mut sd = [0.0_f64; W];
+    let mut sv = [0.0_f64; W];
+    let mut sa = [0.0_f64; W];
     let mut advance = |ak: f64, ak1: f64| {
-        for l in 0..LANES {
-            let load_u = madd::<FMA>(b.b0u[l], ak, b.b1u[l] * ak1);
-            let load_v = madd::<FMA>(b.b0v[l], ak, b.b1v[l] * ak1);
-            let u_next = madd::<FMA>(b.a11[l], u[l], madd::<FMA>(b.a12[l], v[l], load_u));
-            let v_next = madd::<FMA>(b.a21[l], u[l], madd::<FMA>(b.a22[l], v[l], load_v));
+        for l in 0..W {
+            let load_u = madd::<FMA>(b0u[l], ak, b1u[l] * ak1);
+            let load_v = madd::<FMA>(b0v[l], ak, b1v[l] * ak1);
+            let u_next = madd::<FMA>(a11[l], u[l], madd::<FMA>(a12[l], v[l], load_u));
+            let v_next = madd::<FMA>(a21[l], u[l], madd::<FMA>(a22[l], v[l], load_v));
             u[l] = u_next;
             v[l] = v_next;
             // Absolute acceleration −(2ξω u' + ω² u); only its magnitude is kept.
-            let at = madd::<FMA>(b.two_xi_omega[l], v_next, b.omega2[l] * u_next);
+            let at = madd::<FMA>(two_xi_omega[l], v_next, omega2[l] * u_next);
             sd[l] = max_abs(sd[l], u_next);
             sv[l] = max_abs(sv[l], v_next);
             sa[l] = max_abs(sa[l], at);
@@ -227,13 +270,13 @@ pub fn exact_oscillator_peaks(osc: Oscillator, dt_s: f64, accel: &[f64], floor: 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,fma")]
 fn run_block_avx512(b: &Block, accel: &[f64]) -> [[f64; LANES]; 3] {
-    run_block_generic::<true>(b, accel)
+    run_block_generic::<true, LANES>(b, accel)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn run_block_avx2(b: &Block, accel: &[f64]) -> [[f64; LANES]; 3] {
-    run_block_generic::<true>(b, accel)
+    run_block_generic::<true, AVX2_PASS>(b, accel)
 }
 
 /// The instruction set the block loop runs with on this CPU.
@@ -266,7 +309,7 @@ fn run_block(b: &Block, accel: &[f64]) -> [[f64; LANES]; 3] {
             return unsafe { run_block_avx2(b, accel) };
         }
     }
-    run_block_generic::<false>(b, accel)
+    run_block_generic::<false, LANES>(b, accel)
 }
 
 /// A record's excitation and the coefficient blocks of its time step.
@@ -375,8 +418,14 @@ impl CpuBackend {
 
 impl Backend for CpuBackend {
     fn describe(&self) -> String {
+        // The pass width run_block picks: 8 lanes a pass with AVX2 alone, else the block.
+        let pass = if simd_level() == "avx2+fma" {
+            AVX2_PASS
+        } else {
+            LANES
+        };
         format!(
-            "cpu (f64, {} threads, {}, {} oscillators per block)",
+            "cpu (f64, {} threads, {}, {} oscillators per block, {pass} a pass)",
             rayon::current_num_threads(),
             simd_level(),
             LANES
