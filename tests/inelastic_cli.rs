@@ -466,3 +466,117 @@ fn gpu_backend_refuses_newmark() {
         "{err}"
     );
 }
+
+/// `--histories` writes, per record, the history of every system the spectra report: a
+/// row per sample from rest (time k·dt, the record's npts rows), the running peak never
+/// below |u| and ending on inelastic.csv's um (the same integrator on the same strength:
+/// to the printed digit), excursions and dissipated energy never decreasing, and none of
+/// either before the first yield. A rerun without it removes the earlier histories; with
+/// Newmark it is refused (only the exact-branch integrator is traced).
+#[test]
+fn histories_trace_the_reported_systems() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let spectra = [
+        "--periods",
+        "0.5",
+        "--ductility",
+        "2",
+        "--strength-reduction",
+        "4",
+    ];
+    qs().arg("inelastic")
+        .arg(elcentro())
+        .arg("--out")
+        .arg(&out)
+        .args(spectra)
+        .args(["--plots", "none", "--histories"])
+        .assert()
+        .success();
+    let rec = match record::read_file(&elcentro(), &ReadOptions::default()) {
+        FileOutcome::Records(mut r) => r.remove(0),
+        other => panic!("elcentro: {other:?}"),
+    };
+    let (h, rows) = read_csv(&out.join("histories/elcentro_chopra.csv"));
+    let col = |name: &str| h.iter().position(|c| c == name).unwrap();
+    let (ct, cr, ctime, cu, cmax, cexc, cen) = (
+        col("target_ductility"),
+        col("strength_reduction"),
+        col("time_s"),
+        col("u_m"),
+        col("u_max_m"),
+        col("yield_excursions"),
+        col("hysteretic_energy_jpkg"),
+    );
+    let (ih, irows) = read_csv(&out.join("inelastic.csv"));
+    let icol = |name: &str| ih.iter().position(|c| c == name).unwrap();
+    assert_eq!(irows.len(), 2);
+    for irow in &irows {
+        let (t, r) = (
+            &irow[icol("target_ductility")],
+            &irow[icol("strength_reduction")],
+        );
+        let sys: Vec<&Vec<String>> = rows.iter().filter(|x| &x[ct] == t && &x[cr] == r).collect();
+        let label = format!("system target {t:?} R {r:?}");
+        assert_eq!(sys.len(), rec.npts(), "{label}: a row per sample");
+        for (k, x) in sys.iter().enumerate() {
+            let time = num(&x[ctime]);
+            assert!(
+                (time - k as f64 * rec.dt_s).abs() < 1e-9,
+                "{label}: row {k} at {time} s"
+            );
+            assert!(
+                num(&x[cmax]) >= num(&x[cu]).abs(),
+                "{label}: row {k}: peak below |u|"
+            );
+        }
+        assert_eq!(
+            [num(&sys[0][cu]), num(&sys[0][cmax])],
+            [0.0, 0.0],
+            "{label}: from rest"
+        );
+        for w in sys.windows(2) {
+            assert!(
+                num(&w[1][cmax]) >= num(&w[0][cmax]),
+                "{label}: the peak fell"
+            );
+            assert!(
+                num(&w[1][cexc]) >= num(&w[0][cexc]),
+                "{label}: excursions fell"
+            );
+            assert!(num(&w[1][cen]) >= num(&w[0][cen]), "{label}: energy fell");
+            if num(&w[1][cexc]) == 0.0 {
+                assert_eq!(num(&w[1][cen]), 0.0, "{label}: energy before any yield");
+            }
+        }
+        let last = sys.last().unwrap();
+        assert_eq!(
+            last[cmax],
+            irow[icol("um_m")],
+            "{label}: final peak vs inelastic.csv"
+        );
+        assert!(num(&last[cexc]) > 0.0, "{label}: this system yields");
+    }
+    // A rerun without --histories leaves no earlier history behind.
+    qs().arg("inelastic")
+        .arg(elcentro())
+        .arg("--out")
+        .arg(&out)
+        .args(spectra)
+        .args(["--plots", "none"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("removed"));
+    assert!(!out.join("histories/elcentro_chopra.csv").exists());
+    qs().arg("inelastic")
+        .arg(elcentro())
+        .arg("--out")
+        .arg(dir.path().join("n"))
+        .args(spectra)
+        .args(["--histories", "--method", "newmark-average"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains(
+            "--histories traces the exact-branch integrator only",
+        ));
+}

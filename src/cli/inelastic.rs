@@ -14,11 +14,14 @@ use std::time::Instant;
 use anyhow::Context;
 use quakespec::grid::{self, OscillatorGrid};
 use quakespec::inelastic::cpu::{self, Parallelism};
+use quakespec::inelastic::history::record_histories;
 use quakespec::inelastic::suite::{
     InelasticSuite, TcChoice, inelastic_suite, suite_ground_motion, tc_for,
 };
 use quakespec::output::image::write_image;
-use quakespec::output::{InelasticCsv, InelasticSuiteCsv, RunLayout, WholeFile};
+use quakespec::output::{
+    InelasticCsv, InelasticHistoryCsv, InelasticSuiteCsv, RunLayout, WholeFile,
+};
 use quakespec::plot::inelastic::{inelastic_suite_svg, record_inelastic_svg};
 use quakespec::plot::{Image, PlotFormat, RecordLabel};
 use quakespec::response::Method;
@@ -74,6 +77,12 @@ pub struct InelasticArgs {
     /// SHADER_F64).
     #[arg(long, default_value = "f32")]
     pub precision: Precision,
+    /// Also write DIR/histories/<stem>.csv per record: the response history (u, running
+    /// peak |u|, yield excursions, hysteretic energy at every sample) of every system the
+    /// spectra report, each strength found and each R. A row per system and sample: meant
+    /// for a few periods (--method exact only).
+    #[arg(long)]
+    pub histories: bool,
     #[command(flatten)]
     pub read: ReadArgs,
 }
@@ -104,6 +113,12 @@ pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
         .spectra
         .options(args.method, substeps, DEFAULT_DUCTILITIES)?;
     let hysteresis = opts.hysteresis;
+    if args.histories && args.method != Method::Exact {
+        anyhow::bail!(
+            "--histories traces the exact-branch integrator only: use --method exact (not {})",
+            args.method
+        );
+    }
     if let Some(t) = args.tc {
         // Refused before the (slow) search, not after it.
         tc_for(TcChoice::Given(t), f64::NAN).context("--tc")?;
@@ -164,6 +179,22 @@ pub fn run(args: InelasticArgs) -> anyhow::Result<Outcome> {
                 layout.inelastic_record_plot(&rec.id, "svg"),
                 layout.inelastic_record_plot(&rec.id, "png"),
             )?);
+        }
+    }
+    if args.histories {
+        for (rec, s) in records.iter().zip(&spectra) {
+            let histories = record_histories(s, hysteresis, rec.dt_s, &rec.accel_mps2);
+            let path = layout.inelastic_history_csv(&rec.id);
+            InelasticHistoryCsv {
+                record_id: &rec.id,
+                hysteresis,
+                dt_s: rec.dt_s,
+                length_unit: args.length_unit,
+                histories: &histories,
+            }
+            .write(&path)
+            .with_context(|| format!("writing {}", path.display()))?;
+            written.push(path);
         }
     }
     if has_ductility && records.len() >= 2 {

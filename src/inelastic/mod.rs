@@ -11,11 +11,13 @@
 //! - [`gpu`]: the same on the GPU (a WGSL kernel of dyadic propagators), and its mirror.
 //! - [`cpu`]: the same over records × periods × dampings, serial (the reference) or on
 //!   rayon's pool (side by side).
+//! - [`history`]: the response history of every system a spectrum reports.
 //! - [`suite`]: statistics of the constant-ductility spectra over a suite of records, and
 //!   the Tc of the Newmark–Hall R–μ–T relation they are compared with.
 
 pub mod cpu;
 pub mod gpu;
+pub mod history;
 pub mod lockstep;
 pub mod newmark;
 pub mod oscillator;

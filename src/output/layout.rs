@@ -188,10 +188,10 @@ impl RunLayout {
     }
 
     /// The files `quakespec inelastic` writes besides inelastic.csv that are in the folder
-    /// now: inelastic_suite.{csv,svg,png} and plots/*.inelastic.{svg,png}, names no other
-    /// command writes (every other per-record plot's name ends in another kind: module
-    /// docs). A rerun removes those it did not write, so that no earlier run's suite or
-    /// record plot is left beside its own files.
+    /// now: inelastic_suite.{csv,svg,png}, plots/*.inelastic.{svg,png} and histories/*.csv,
+    /// names no other command writes (every other per-record plot's name ends in another
+    /// kind: module docs). A rerun removes those it did not write, so that no earlier run's
+    /// suite, record plot or history is left beside its own files.
     pub fn inelastic_extras(&self) -> Result<Vec<PathBuf>, OutputError> {
         let mut found: Vec<PathBuf> = ["csv", "svg", "png"]
             .iter()
@@ -210,8 +210,28 @@ impl RunLayout {
                 }
             }
         }
+        // histories/*.csv: only `quakespec inelastic --histories` writes that folder.
+        let histories = self.root.join("histories");
+        if histories.is_dir() {
+            for entry in
+                std::fs::read_dir(&histories).map_err(|e| OutputError::io(&histories, e))?
+            {
+                let path = entry.map_err(|e| OutputError::io(&histories, e))?.path();
+                if path.extension().is_some_and(|e| e == "csv") && path.is_file() {
+                    found.push(path);
+                }
+            }
+        }
         found.sort();
         Ok(found)
+    }
+
+    /// `histories/<stem>.csv` (`quakespec inelastic --histories`): record `id`'s systems'
+    /// response histories.
+    pub fn inelastic_history_csv(&self, id: &str) -> PathBuf {
+        self.root
+            .join("histories")
+            .join(format!("{}.csv", record_stem(id)))
     }
 
     /// `plots/<stem>.inelastic.svg` or `.png`: record `id`'s Ay and Ry spectra (a suffix
