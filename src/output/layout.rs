@@ -211,7 +211,7 @@ impl RunLayout {
             }
         }
         // histories/*.csv: only `quakespec inelastic --histories` writes that folder.
-        let histories = self.root.join("histories");
+        let histories = self.histories_dir();
         if histories.is_dir() {
             for entry in
                 std::fs::read_dir(&histories).map_err(|e| OutputError::io(&histories, e))?
@@ -229,9 +229,13 @@ impl RunLayout {
     /// `histories/<stem>.csv` (`quakespec inelastic --histories`): record `id`'s systems'
     /// response histories.
     pub fn inelastic_history_csv(&self, id: &str) -> PathBuf {
-        self.root
-            .join("histories")
+        self.histories_dir()
             .join(format!("{}.csv", record_stem(id)))
+    }
+
+    /// `histories/`, the folder of [`Self::inelastic_history_csv`].
+    fn histories_dir(&self) -> PathBuf {
+        self.root.join("histories")
     }
 
     /// `plots/<stem>.inelastic.svg` or `.png`: record `id`'s Ay and Ry spectra (a suffix

@@ -39,10 +39,11 @@ use crate::record::Record;
 pub const LANES: usize = 16;
 
 /// Lanes a pass of the block loop holds with AVX2 ([`run_block_generic`]): 8, two
-/// registers per quantity. Measured on an AMD EPYC (Zen 2, AVX2 only), `bench --backend
-/// cpu --records 20`: 1.07e9 → 1.98e9 oscillator-steps/s with `--peaks samples`, 6.6e8 →
-/// 7.9e8 with `peer`. (The pair backend keeps 16: its angle update, not the recurrence,
-/// sets its pace, and 8 there measured slower.)
+/// registers per quantity. Measured on an AMD EPYC (Zen 2, AVX2 only), medians of five
+/// alternating `bench --backend cpu --repeats 2 --peaks samples,peer` runs, one pass of 16
+/// → two of 8: 1.68e9 → 2.01e9 oscillator-steps/s with `samples`, 7.4e8 → 9.7e8 with
+/// `peer`. (The pair backend keeps 16: its angle update, not the recurrence, sets its
+/// pace, and 8-lane blocks there measured slower.)
 const AVX2_PASS: usize = 8;
 
 /// One block of oscillators' coefficients, structure of arrays (the pair backend,
